@@ -1,1 +1,7 @@
-fn main() {}
+//! `wheelrail`: the command-line front end.
+
+mod cli;
+
+fn main() {
+    std::process::exit(cli::run());
+}

@@ -1,0 +1,59 @@
+//! Command-line parsing and dispatch. Exit status: 0 success, 1 failure of a computation,
+//! 2 invalid input (refused before any work).
+
+mod args;
+mod model_cmd;
+
+use clap::Parser;
+
+/// A command's failure: invalid input (exit status 2) or a failed computation (exit status 1).
+#[derive(Debug)]
+pub enum CliError {
+    Input(String),
+    Failure(String),
+}
+
+impl CliError {
+    pub fn input(e: impl std::fmt::Display) -> Self {
+        CliError::Input(e.to_string())
+    }
+    pub fn failure(e: impl std::fmt::Display) -> Self {
+        CliError::Failure(e.to_string())
+    }
+}
+
+pub type CliResult = Result<(), CliError>;
+
+/// Parses the command line, runs the command and returns the process exit status.
+pub fn run() -> i32 {
+    let cli = match args::Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return code;
+        }
+    };
+    let outcome = std::panic::catch_unwind(|| dispatch(cli));
+    match outcome {
+        Ok(Ok(())) => 0,
+        Ok(Err(CliError::Input(msg))) => {
+            eprintln!("error: {msg}");
+            2
+        }
+        Ok(Err(CliError::Failure(msg))) => {
+            eprintln!("error: {msg}");
+            1
+        }
+        Err(_) => {
+            eprintln!("error: internal error (a bug in wheelrail); please report it with the command line used");
+            1
+        }
+    }
+}
+
+fn dispatch(cli: args::Cli) -> CliResult {
+    match cli.command {
+        args::Command::Model(a) => model_cmd::run(a),
+    }
+}

@@ -1,0 +1,28 @@
+//! `wheelrail model`: print the default model file or check one.
+
+use super::args::{ModelArgs, ModelSource};
+use super::{CliError, CliResult};
+use wheelrail_solver::model::{default_model_file, Model};
+
+/// Loads the model file (or the default) and applies the `--set` overrides, validating all.
+pub fn load_model(source: &ModelSource) -> Result<Model, CliError> {
+    let mut model = match &source.model {
+        Some(path) => Model::from_file(path).map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?,
+        None => Model::default(),
+    };
+    for assignment in &source.set {
+        model.set_assignment(assignment).map_err(|e| CliError::Input(format!("--set {assignment}: {e}")))?;
+    }
+    Ok(model)
+}
+
+pub fn run(args: ModelArgs) -> CliResult {
+    if args.print_default {
+        print!("{}", default_model_file());
+        return Ok(());
+    }
+    let model = load_model(&args.source)?;
+    let json = serde_json::to_string_pretty(&model.params).map_err(CliError::failure)?;
+    println!("{json}");
+    Ok(())
+}
