@@ -1,0 +1,379 @@
+//! Shift-invert block Lanczos in the $M$ inner product.
+//!
+//! The operator $T = (K - \sigma M)^{-1} M$ is self-adjoint in
+//! $\langle u, v\rangle_M = u^\top M v$; its eigenvalues $\theta = 1/(\omega^2 - \sigma)$
+//! are largest in modulus for $\omega^2$ near the shift $\sigma$. Block Lanczos with
+//! full reorthogonalization (classical block Gram–Schmidt, two passes) builds an
+//! $M$-orthonormal basis $V$ of the block Krylov space and the projected matrix
+//! $H = V^\top M T V$. Rayleigh–Ritz, $H s = \theta s$, gives Ritz pairs
+//! $(\omega^2 = \sigma + 1/\theta,\ \varphi = V s)$ with the cheap estimate
+//! $\|T\varphi - \theta\varphi\|_M = \|R_{j+1} s_{\text{last}}\|$; candidates are
+//! accepted on the true residual
+//!
+//! $$\rho = \frac{\|K\varphi - \omega^2 M\varphi\|}{\max(\|K\varphi\|,\ \max(|\omega^2|, \omega_f^2)\,\|M\varphi\|)} \le \text{tol},$$
+//!
+//! where $\omega_f^2 > 0$ is a floor (the slicing lower bound) that keeps rigid-body
+//! modes ($\omega^2 \approx 0$) measurable. Vectors in `locked` (already found, $M$-orthonormal)
+//! are deflated from every new block.
+
+use super::{Csc, ModalError, ShiftedFactor};
+use faer::linalg::matmul::matmul;
+use faer::prelude::*;
+use faer::sparse::linalg::matmul::sparse_dense_matmul;
+use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
+use std::time::Instant;
+
+/// One Lanczos run on a slice $[\text{lo}, \text{hi})$ (rad²/s²).
+pub(crate) struct SliceTask<'a> {
+    pub k: &'a Csc,
+    pub m: &'a Csc,
+    pub factor: &'a ShiftedFactor<'a>,
+    pub lo: f64,
+    pub hi: f64,
+    /// Number of modes still to find in the slice.
+    pub need: usize,
+    /// Converged pairs in $[\text{hi}, \text{accept\_hi})$ are returned too (for the next slice).
+    pub accept_hi: f64,
+    /// $M$-orthonormal vectors to deflate (n × L).
+    pub locked: MatRef<'a, f64>,
+    pub tol: f64,
+    /// Residual floor $\omega_f^2$ (rad²/s²).
+    pub floor: f64,
+    pub block: usize,
+    pub max_dim: usize,
+    pub seed: u64,
+    pub par: Par,
+}
+
+/// Converged Ritz pairs of a run, with work counters.
+pub(crate) struct LanczosRun {
+    pub omega2: Vec<f64>,
+    pub vectors: Mat<f64>,
+    pub residuals: Vec<f64>,
+    pub solves: usize,
+    pub blocks: usize,
+    pub t_solve: f64,
+    pub t_orth: f64,
+    pub t_ritz: f64,
+}
+
+/// SplitMix64 pseudo-random numbers in $[-1, 1)$ for start and replacement blocks.
+pub(crate) struct Rng(u64);
+
+impl Rng {
+    pub(crate) fn new(seed: u64) -> Self {
+        Self(seed ^ 0x9E37_79B9_7F4A_7C15)
+    }
+    pub(crate) fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+}
+
+/// $Y = A X$ for sparse $A$.
+pub(crate) fn spmm(a: &Csc, x: MatRef<'_, f64>, par: Par) -> Mat<f64> {
+    let mut y = Mat::zeros(a.nrows(), x.ncols());
+    sparse_dense_matmul(y.as_mut(), Accum::Replace, a.as_ref(), x, 1.0, par);
+    y
+}
+
+/// Two passes of classical block Gram–Schmidt of `w` against the $M$-orthonormal
+/// `others` (each pass recomputes $MW$). Returns $MW$ and the summed coefficients
+/// against `others[0]` (the Krylov basis), which form a block column of $H$.
+fn project_out(w: &mut Mat<f64>, m: &Csc, others: &[MatRef<'_, f64>], par: Par) -> Mat<f64> {
+    let first = others.first().map_or(0, |o| o.ncols());
+    let mut h_acc = Mat::<f64>::zeros(first, w.ncols());
+    for _ in 0..2 {
+        let mw = spmm(m, w.as_ref(), par);
+        for (idx, o) in others.iter().enumerate() {
+            if o.ncols() == 0 {
+                continue;
+            }
+            let mut h = Mat::<f64>::zeros(o.ncols(), w.ncols());
+            matmul(
+                h.as_mut(),
+                Accum::Replace,
+                o.transpose(),
+                mw.as_ref(),
+                1.0,
+                par,
+            );
+            matmul(w.as_mut(), Accum::Add, *o, h.as_ref(), -1.0, par);
+            if idx == 0 {
+                h_acc += &h;
+            }
+        }
+    }
+    h_acc
+}
+
+/// $M$-orthonormalizes the columns of `w` in place (modified Gram–Schmidt, twice, with
+/// $MW$ updated linearly) so that $W_{\text{old}} = W_{\text{new}} R$. Columns that
+/// vanish (block Krylov breakdown) are replaced by random vectors orthogonal to
+/// `others` and get $R_{cc} = 0$. Returns $(R, MW_{\text{new}})$.
+fn orthonormalize(
+    w: &mut Mat<f64>,
+    m: &Csc,
+    others: &[MatRef<'_, f64>],
+    rng: &mut Rng,
+    par: Par,
+) -> (Mat<f64>, Mat<f64>) {
+    let b = w.ncols();
+    let n = w.nrows();
+    let mut mw = spmm(m, w.as_ref(), par);
+    let mut r = Mat::<f64>::zeros(b, b);
+    for c in 0..b {
+        let orig = dot(w.col(c), mw.col(c)).max(0.0).sqrt();
+        mgs_column(w, &mut mw, c, Some(&mut r));
+        let nrm = dot(w.col(c), mw.col(c)).max(0.0).sqrt();
+        if nrm > 1e-10 * orig && nrm > 0.0 {
+            scale_col(w, &mut mw, c, 1.0 / nrm);
+            r[(c, c)] = nrm;
+            continue;
+        }
+        for attempt in 0..3 {
+            let mut z = Mat::from_fn(n, 1, |_, _| rng.next());
+            project_out(&mut z, m, others, par);
+            let mz = spmm(m, z.as_ref(), par);
+            w.col_mut(c).copy_from(z.col(0));
+            mw.col_mut(c).copy_from(mz.col(0));
+            let before = dot(w.col(c), mw.col(c)).max(0.0).sqrt();
+            mgs_column(w, &mut mw, c, None);
+            let nz = dot(w.col(c), mw.col(c)).max(0.0).sqrt();
+            if nz > 1e-6 * before || attempt == 2 {
+                scale_col(w, &mut mw, c, if nz > 0.0 { 1.0 / nz } else { 0.0 });
+                break;
+            }
+        }
+    }
+    (r, mw)
+}
+
+/// Orthogonalizes column `c` of `w` against columns `0..c` (twice), updating `mw`.
+fn mgs_column(w: &mut Mat<f64>, mw: &mut Mat<f64>, c: usize, mut r: Option<&mut Mat<f64>>) {
+    for _ in 0..2 {
+        for i in 0..c {
+            let h = dot(w.col(i), mw.col(c));
+            let (wi, mut wc) = two_cols(w.as_mut(), i, c);
+            axpy(wc.rb_mut(), -h, wi);
+            let (mwi, mut mwc) = two_cols(mw.as_mut(), i, c);
+            axpy(mwc.rb_mut(), -h, mwi);
+            if let Some(r) = r.as_deref_mut() {
+                r[(i, c)] += h;
+            }
+        }
+    }
+}
+
+fn two_cols(
+    a: MatMut<'_, f64>,
+    i: usize,
+    c: usize,
+) -> (faer::ColRef<'_, f64>, faer::ColMut<'_, f64>) {
+    let (left, right) = a.split_at_col_mut(c);
+    (left.into_const().col(i), right.col_mut(0))
+}
+
+fn axpy(mut y: faer::ColMut<'_, f64>, a: f64, x: faer::ColRef<'_, f64>) {
+    for i in 0..y.nrows() {
+        y[i] += a * x[i];
+    }
+}
+
+fn scale_col(w: &mut Mat<f64>, mw: &mut Mat<f64>, c: usize, s: f64) {
+    for i in 0..w.nrows() {
+        w[(i, c)] *= s;
+        mw[(i, c)] *= s;
+    }
+}
+
+pub(crate) fn dot(a: faer::ColRef<'_, f64>, b: faer::ColRef<'_, f64>) -> f64 {
+    let mut s = 0.0;
+    for i in 0..a.nrows() {
+        s += a[i] * b[i];
+    }
+    s
+}
+
+/// Block Gram–Schmidt in ascending column order: column $j$ loses its $M$-components
+/// along columns $i < j$, then is $M$-normalized. Used on modes sorted by $\omega^2$
+/// from different slices, whose mutual $M$-orthogonality is only $O(\text{tol})$: the
+/// correction is applied to the higher mode, whose residual carried the error, so
+/// residuals change by $O(|\varphi_i^\top M\varphi_j|)$ only. Cost $\approx n m^2$ flops.
+pub(crate) fn triangular_m_orthonormalize(phi: &mut Mat<f64>, m: &Csc, par: Par) {
+    let total = phi.ncols();
+    let chunk = 64;
+    let mut start = 0;
+    while start < total {
+        let w = chunk.min(total - start);
+        let mut blk = phi.subcols(start, w).to_owned();
+        if start > 0 {
+            let mb = spmm(m, blk.as_ref(), par);
+            let prev = phi.subcols(0, start);
+            let mut h = Mat::<f64>::zeros(start, w);
+            matmul(
+                h.as_mut(),
+                Accum::Replace,
+                prev.transpose(),
+                mb.as_ref(),
+                1.0,
+                par,
+            );
+            matmul(blk.as_mut(), Accum::Add, prev, h.as_ref(), -1.0, par);
+        }
+        let mut mb = spmm(m, blk.as_ref(), par);
+        for c in 0..w {
+            mgs_column(&mut blk, &mut mb, c, None);
+            let nrm = dot(blk.col(c), mb.col(c)).max(0.0).sqrt();
+            if nrm > 0.0 {
+                scale_col(&mut blk, &mut mb, c, 1.0 / nrm);
+            }
+        }
+        phi.subcols_mut(start, w).copy_from(&blk);
+        start += w;
+    }
+}
+
+/// True relative residuals of the pairs $(\omega_i^2, y_i)$, see the module docs.
+pub(crate) fn residuals(
+    k: &Csc,
+    m: &Csc,
+    y: MatRef<'_, f64>,
+    omega2: &[f64],
+    floor: f64,
+    par: Par,
+) -> Vec<f64> {
+    let ky = spmm(k, y, par);
+    let my = spmm(m, y, par);
+    (0..y.ncols())
+        .map(|j| {
+            let (mut r2, mut k2, mut m2) = (0.0, 0.0, 0.0);
+            for i in 0..y.nrows() {
+                let r = ky[(i, j)] - omega2[j] * my[(i, j)];
+                r2 += r * r;
+                k2 += ky[(i, j)] * ky[(i, j)];
+                m2 += my[(i, j)] * my[(i, j)];
+            }
+            let denom = k2.sqrt().max(omega2[j].abs().max(floor) * m2.sqrt());
+            if denom > 0.0 {
+                r2.sqrt() / denom
+            } else {
+                f64::INFINITY
+            }
+        })
+        .collect()
+}
+
+/// Runs block Lanczos until `need` Ritz pairs in the slice pass the residual test or
+/// the basis reaches `max_dim`; returns all accepted pairs.
+pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
+    let n = task.k.nrows();
+    let par = task.par;
+    let free = n.saturating_sub(task.locked.ncols());
+    let b = task.block.min(free).max(1);
+    let cap = task.max_dim.min(free).max(b);
+    let sigma = task.factor.sigma();
+    let mut out = LanczosRun {
+        omega2: Vec::new(),
+        vectors: Mat::zeros(0, 0),
+        residuals: Vec::new(),
+        solves: 0,
+        blocks: 0,
+        t_solve: 0.0,
+        t_orth: 0.0,
+        t_ritz: 0.0,
+    };
+    let mut rng = Rng::new(task.seed);
+    let mut v = Mat::<f64>::zeros(n, cap);
+    let mut h = Mat::<f64>::zeros(cap, cap);
+
+    let t0 = Instant::now();
+    let mut w = Mat::from_fn(n, b, |_, _| rng.next());
+    project_out(&mut w, task.m, &[task.locked], par);
+    let (_, mut mv_last) = orthonormalize(&mut w, task.m, &[task.locked], &mut rng, par);
+    v.subcols_mut(0, b).copy_from(&w);
+    let mut q = b;
+    out.t_orth += t0.elapsed().as_secs_f64();
+    let mut next_check = 0usize;
+    loop {
+        let t0 = Instant::now();
+        let mut w = mv_last;
+        task.factor.solve_in_place(w.as_mut())?;
+        out.solves += b;
+        out.blocks += 1;
+        out.t_solve += t0.elapsed().as_secs_f64();
+
+        let t0 = Instant::now();
+        let basis = v.subcols(0, q);
+        let hcol = project_out(&mut w, task.m, &[basis, task.locked], par);
+        h.submatrix_mut(0, q - b, q, b).copy_from(&hcol);
+        let (r, mw) = orthonormalize(&mut w, task.m, &[basis, task.locked], &mut rng, par);
+        out.t_orth += t0.elapsed().as_secs_f64();
+
+        let t0 = Instant::now();
+        let last = q + b > cap;
+        let (theta, s) = ritz(h.submatrix(0, 0, q, q))?;
+        let mut cand = Vec::new();
+        for (i, &th) in theta.iter().enumerate() {
+            if th == 0.0 || !th.is_finite() {
+                continue;
+            }
+            let om2 = sigma + 1.0 / th;
+            if om2 < task.lo || om2 >= task.accept_hi {
+                continue;
+            }
+            let mut est = 0.0;
+            for row in 0..b {
+                let mut acc = 0.0;
+                for col in 0..b {
+                    acc += r[(row, col)] * s[(q - b + col, i)];
+                }
+                est += acc * acc;
+            }
+            if est.sqrt() <= task.tol * th.abs() || last {
+                cand.push(i);
+            }
+        }
+        out.t_ritz += t0.elapsed().as_secs_f64();
+        let in_slice = |i: &usize| sigma + 1.0 / theta[*i] < task.hi;
+        let cand_in = cand.iter().filter(|i| in_slice(i)).count();
+        if (cand_in >= task.need && out.blocks >= next_check) || last {
+            let t0 = Instant::now();
+            let sel = Mat::from_fn(q, cand.len(), |i, j| s[(i, cand[j])]);
+            let mut y = Mat::<f64>::zeros(n, cand.len());
+            matmul(y.as_mut(), Accum::Replace, basis, sel.as_ref(), 1.0, par);
+            let om2: Vec<f64> = cand.iter().map(|&i| sigma + 1.0 / theta[i]).collect();
+            let res = residuals(task.k, task.m, y.as_ref(), &om2, task.floor, par);
+            let ok: Vec<usize> = (0..cand.len()).filter(|&j| res[j] <= task.tol).collect();
+            let ok_in = ok.iter().filter(|&&j| om2[j] < task.hi).count();
+            out.t_ritz += t0.elapsed().as_secs_f64();
+            if ok_in >= task.need || last {
+                out.omega2 = ok.iter().map(|&j| om2[j]).collect();
+                out.residuals = ok.iter().map(|&j| res[j]).collect();
+                out.vectors = Mat::from_fn(n, ok.len(), |i, j| y[(i, ok[j])]);
+                return Ok(out);
+            }
+            next_check = out.blocks + 1;
+        }
+        v.subcols_mut(q, b).copy_from(&w);
+        h.submatrix_mut(q, q - b, b, b).copy_from(&r);
+        h.submatrix_mut(q - b, q, b, b).copy_from(r.transpose());
+        mv_last = mw;
+        q += b;
+    }
+}
+
+/// Eigen-decomposition of the symmetrized projected matrix.
+fn ritz(h: MatRef<'_, f64>) -> Result<(Vec<f64>, Mat<f64>), ModalError> {
+    let q = h.nrows();
+    let hs = Mat::from_fn(q, q, |i, j| 0.5 * (h[(i, j)] + h[(j, i)]));
+    let e = hs
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|_| ModalError::DenseNoConvergence)?;
+    let theta = (0..q).map(|i| e.S()[i]).collect();
+    Ok((theta, e.U().to_owned()))
+}

@@ -1,0 +1,501 @@
+//! Spectrum slicing: all modes with $\omega^2 \in [\sigma_{lo}, \omega_{max}^2)$ with a
+//! Sturm-sequence certificate.
+//!
+//! The interval is cut into slices $[a, b)$; the inertia of $K - aM$ and $K - bM$
+//! gives the exact number $\nu(b) - \nu(a)$ of eigenvalues in each. Slices holding more
+//! than `slice_target` modes are bisected. Each slice runs the block Lanczos of
+//! [`super::lanczos`] with its shift at the slice centre until exactly that many Ritz
+//! pairs in the slice pass the residual test (restarting with the found pairs locked if
+//! the basis fills up, splitting the slice if a restart makes no progress). The number
+//! of modes returned therefore equals $\nu(\omega_{max}^2) - \nu(\sigma_{lo})$, the
+//! Sturm count, which proves that no mode of the interval was missed.
+
+use super::lanczos::{self, LanczosRun, SliceTask};
+use super::{Csc, ModalError, ShiftPencil, ShiftedFactor};
+use faer::{Mat, Par};
+use std::collections::VecDeque;
+use std::f64::consts::PI;
+use std::time::Instant;
+
+/// Options of [`real_modes`]. Shifts in rad²/s², frequencies in Hz.
+pub struct RealModeOptions<'a> {
+    /// Upper frequency limit (Hz): all modes with $f < f_{max}$.
+    pub f_max_hz: Option<f64>,
+    /// Number of lowest modes (alone, or as a cap below `f_max_hz`).
+    pub count: Option<usize>,
+    /// Lower end of the spectrum searched (rad²/s²); negative so that rigid-body modes
+    /// ($\omega^2 \approx 0$) are included and $K - \sigma M$ is not singular. Default $-(2\pi\cdot 1\,\text{Hz})^2$.
+    pub sigma_lo: f64,
+    /// Relative residual tolerance (see [`super::lanczos`]). Default 1e-8.
+    pub tol: f64,
+    /// Lanczos block size. Default 24.
+    pub block_size: usize,
+    /// Target number of modes per slice. Default 120.
+    pub slice_target: usize,
+    /// Parallelism of factorizations, solves and dense kernels. Default `Par::Seq`.
+    pub par: Par,
+    /// Progress callback, one message per slice.
+    pub progress: Option<&'a dyn Fn(&str)>,
+}
+
+impl Default for RealModeOptions<'_> {
+    fn default() -> Self {
+        Self {
+            f_max_hz: None,
+            count: None,
+            sigma_lo: -(2.0 * PI).powi(2),
+            tol: 1e-8,
+            block_size: 24,
+            slice_target: 120,
+            par: Par::Seq,
+            progress: None,
+        }
+    }
+}
+
+/// Work counters and wall-clock times (s) of a [`real_modes`] call.
+#[derive(Clone, Debug, Default)]
+pub struct ModalStats {
+    /// Numeric $LDL^\top$ factorizations.
+    pub factorizations: usize,
+    /// Right-hand-side columns solved.
+    pub solves: usize,
+    /// Lanczos block steps.
+    pub blocks: usize,
+    /// Slices processed with Lanczos.
+    pub slices: usize,
+    /// Lanczos restarts (with locking) beyond the first run of a slice.
+    pub restarts: usize,
+    /// Stored entries of $L$.
+    pub nnz_l: usize,
+    /// Symbolic analysis time.
+    pub t_symbolic: f64,
+    /// Numeric factorization time.
+    pub t_factor: f64,
+    /// Triangular solve time.
+    pub t_solve: f64,
+    /// Orthogonalization time.
+    pub t_orth: f64,
+    /// Rayleigh–Ritz and residual time.
+    pub t_ritz: f64,
+    /// Total time.
+    pub t_total: f64,
+}
+
+/// Real modes, sorted by $\omega^2$.
+#[derive(Debug)]
+pub struct RealModes {
+    /// Eigenvalues $\omega^2$ (rad²/s²).
+    pub omega2: Vec<f64>,
+    /// Mode shapes, n × m, $M$-orthonormal ($\Phi^\top M \Phi = I$).
+    pub vectors: Mat<f64>,
+    /// True relative residuals of each pair.
+    pub residuals: Vec<f64>,
+    /// $\nu(\text{hi}) - \nu(\sigma_{lo})$: eigenvalues in the searched interval, all found.
+    pub sturm_count: usize,
+    /// Upper end of the certified interval (rad²/s²).
+    pub sigma_hi: f64,
+    /// Work counters and timings.
+    pub stats: ModalStats,
+}
+
+impl RealModes {
+    /// Frequencies $f = \operatorname{sign}(\omega^2)\sqrt{|\omega^2|}/2\pi$ (Hz); tiny negative
+    /// $\omega^2$ of rigid-body modes give tiny negative frequencies.
+    pub fn frequencies_hz(&self) -> Vec<f64> {
+        self.omega2
+            .iter()
+            .map(|&w| w.signum() * w.abs().sqrt() / (2.0 * PI))
+            .collect()
+    }
+}
+
+struct Slice {
+    a: f64,
+    na: usize,
+    b: f64,
+    nb: usize,
+}
+
+struct Ctx<'a, 'p> {
+    k: &'a Csc,
+    m: &'a Csc,
+    pencil: &'a ShiftPencil,
+    opts: &'a RealModeOptions<'p>,
+    stats: ModalStats,
+    floor: f64,
+}
+
+impl Ctx<'_, '_> {
+    fn factor(&mut self, sigma: f64) -> Result<ShiftedFactor<'_>, ModalError> {
+        let t0 = Instant::now();
+        let f = ShiftedFactor::new(self.pencil, sigma)?;
+        self.stats.factorizations += 1;
+        self.stats.t_factor += t0.elapsed().as_secs_f64();
+        Ok(f)
+    }
+    fn inertia(&mut self, sigma: f64) -> Result<(f64, usize), ModalError> {
+        let f = self.factor(sigma)?;
+        Ok((f.sigma(), f.negative_pivots()))
+    }
+    fn say(&self, msg: &str) {
+        if let Some(p) = self.opts.progress {
+            p(msg);
+        }
+    }
+}
+
+fn validate(k: &Csc, m: &Csc, o: &RealModeOptions<'_>) -> Result<(), ModalError> {
+    let bad = |name, value: String, allowed| {
+        Err(ModalError::InvalidOption {
+            name,
+            value,
+            allowed,
+        })
+    };
+    if k.nrows() != m.nrows() || k.ncols() != m.ncols() {
+        return Err(ModalError::Dimension {
+            what: "M vs K",
+            expected: k.nrows(),
+            got: m.nrows(),
+        });
+    }
+    if o.f_max_hz.is_none() && o.count.is_none() {
+        return bad("f_max_hz/count", "None".into(), "set at least one of them");
+    }
+    if let Some(f) = o.f_max_hz {
+        if !(f.is_finite() && f > 0.0) {
+            return bad("f_max_hz", format!("{f}"), "finite and > 0");
+        }
+    }
+    if o.count == Some(0) {
+        return bad("count", "0".into(), ">= 1");
+    }
+    if !o.sigma_lo.is_finite() {
+        return bad(
+            "sigma_lo",
+            format!("{}", o.sigma_lo),
+            "finite (negative recommended)",
+        );
+    }
+    if !(o.tol > 0.0 && o.tol < 1e-2) {
+        return bad("tol", format!("{}", o.tol), "in (0, 1e-2)");
+    }
+    if o.block_size == 0 {
+        return bad("block_size", "0".into(), ">= 1");
+    }
+    if o.slice_target == 0 {
+        return bad("slice_target", "0".into(), ">= 1");
+    }
+    Ok(())
+}
+
+/// All real modes with $\omega^2 \in [\sigma_{lo}, (2\pi f_{max})^2)$, or the lowest `count`
+/// modes above $\sigma_{lo}$ (see [`RealModeOptions`]), certified by the Sturm count.
+pub fn real_modes(k: &Csc, m: &Csc, opts: &RealModeOptions<'_>) -> Result<RealModes, ModalError> {
+    let t_start = Instant::now();
+    validate(k, m, opts)?;
+    let t0 = Instant::now();
+    let pencil = ShiftPencil::new(k, m, opts.par)?;
+    let mut cx = Ctx {
+        k,
+        m,
+        pencil: &pencil,
+        opts,
+        stats: ModalStats {
+            nnz_l: pencil.nnz_l(),
+            ..Default::default()
+        },
+        floor: opts.sigma_lo.abs().max(1e-12 * pencil.scale()),
+    };
+    cx.stats.t_symbolic = t0.elapsed().as_secs_f64();
+    let (lo, n_lo) = cx.inertia(opts.sigma_lo)?;
+    let (hi, n_hi) = match (opts.f_max_hz, opts.count) {
+        (Some(f), _) => cx.inertia((2.0 * PI * f).powi(2))?,
+        (None, Some(c)) => bracket(&mut cx, lo, n_lo, c)?,
+        _ => unreachable!("validated"),
+    };
+    if hi <= lo {
+        return Err(ModalError::InvalidOption {
+            name: "sigma_lo",
+            value: format!("{lo}"),
+            allowed: "below (2π f_max)²",
+        });
+    }
+    let total = n_hi.saturating_sub(n_lo);
+    let mut work = initial_slices(
+        &mut cx,
+        Slice {
+            a: lo,
+            na: n_lo,
+            b: hi,
+            nb: n_hi,
+        },
+    )?;
+    let mut found: Vec<Pair> = Vec::with_capacity(total);
+    let mut done = 0usize;
+    while let Some(s) = work.pop_front() {
+        let c = s.nb.saturating_sub(s.na);
+        if c == 0 {
+            continue;
+        }
+        let mid = midpoint(s.a, s.b);
+        if c > opts.slice_target && c > 1 {
+            let (mid, nm) = cx.inertia(mid)?;
+            push_halves(&mut work, s, mid, nm);
+            continue;
+        }
+        match solve_slice(&mut cx, &s, mid, c, &mut found)? {
+            SliceResult::Done(c) => {
+                done += c;
+                cx.say(&format!(
+                    "slice {:.2}–{:.2} Hz: {} modes (total {}/{})",
+                    hz(s.a),
+                    hz(s.b),
+                    c,
+                    done,
+                    total
+                ));
+            }
+            SliceResult::Split(mid, nm) if c > 1 => push_halves(&mut work, s, mid, nm),
+            SliceResult::Split(..) => {
+                return Err(ModalError::NotConverged {
+                    lo: s.a,
+                    hi: s.b,
+                    expected: c,
+                    found: 0,
+                })
+            }
+        }
+    }
+    found.retain(|f| f.0 >= lo && f.0 < hi);
+    found.sort_by(|x, y| x.0.total_cmp(&y.0));
+    if found.len() != total {
+        return Err(ModalError::NotConverged {
+            lo,
+            hi,
+            expected: total,
+            found: found.len(),
+        });
+    }
+    if let (Some(cnt), true) = (opts.count, opts.count.is_some_and(|c| c < found.len())) {
+        found.truncate(cnt);
+    }
+    let n = k.nrows();
+    let mut vectors = Mat::from_fn(n, found.len(), |i, j| found[j].2[i]);
+    let omega2: Vec<f64> = found.iter().map(|f| f.0).collect();
+    let t0 = Instant::now();
+    lanczos::triangular_m_orthonormalize(&mut vectors, m, opts.par);
+    let residuals = lanczos::residuals(k, m, vectors.as_ref(), &omega2, cx.floor, opts.par);
+    cx.stats.t_ritz += t0.elapsed().as_secs_f64();
+    cx.stats.t_total = t_start.elapsed().as_secs_f64();
+    Ok(RealModes {
+        omega2,
+        residuals,
+        vectors,
+        sturm_count: total,
+        sigma_hi: hi,
+        stats: cx.stats,
+    })
+}
+
+fn hz(w2: f64) -> f64 {
+    w2.signum() * w2.abs().sqrt() / (2.0 * PI)
+}
+
+/// Midpoint in frequency for positive intervals, in $\omega^2$ otherwise.
+fn midpoint(a: f64, b: f64) -> f64 {
+    if a >= 0.0 {
+        (0.5 * (a.sqrt() + b.sqrt())).powi(2)
+    } else {
+        0.5 * (a + b)
+    }
+}
+
+fn push_halves(work: &mut VecDeque<Slice>, s: Slice, mid: f64, nm: usize) {
+    work.push_front(Slice {
+        a: mid,
+        na: nm,
+        b: s.b,
+        nb: s.nb,
+    });
+    work.push_front(Slice {
+        a: s.a,
+        na: s.na,
+        b: mid,
+        nb: nm,
+    });
+}
+
+/// Cuts $[a, b)$ into ⌈count/target⌉ pieces equally spaced in frequency.
+fn initial_slices(cx: &mut Ctx<'_, '_>, s: Slice) -> Result<VecDeque<Slice>, ModalError> {
+    let c = s.nb.saturating_sub(s.na);
+    let pieces = c.div_ceil(cx.opts.slice_target).max(1);
+    let mut out = VecDeque::new();
+    let (fa, fb) = (s.a.max(0.0).sqrt(), s.b.sqrt());
+    let (mut a, mut na) = (s.a, s.na);
+    for p in 1..pieces {
+        let f = fa + (fb - fa) * p as f64 / pieces as f64;
+        let (x, nx) = cx.inertia(f * f)?;
+        if x > a && x < s.b {
+            out.push_back(Slice {
+                a,
+                na,
+                b: x,
+                nb: nx,
+            });
+            (a, na) = (x, nx);
+        }
+    }
+    out.push_back(Slice {
+        a,
+        na,
+        b: s.b,
+        nb: s.nb,
+    });
+    Ok(out)
+}
+
+/// Finds hi with at least `want` eigenvalues in $[lo, hi)$, then tightens it.
+fn bracket(
+    cx: &mut Ctx<'_, '_>,
+    lo: f64,
+    n_lo: usize,
+    want: usize,
+) -> Result<(f64, usize), ModalError> {
+    let n = cx.k.nrows();
+    if want > n - n_lo.min(n) {
+        return Err(ModalError::Bracket {
+            wanted: want,
+            reached: lo,
+            found: n - n_lo.min(n),
+        });
+    }
+    let frac = (want as f64 / n as f64).min(1.0);
+    let mut hi = (cx.pencil.scale() * frac * frac)
+        .max(lo.abs() * 4.0)
+        .max(f64::MIN_POSITIVE);
+    let mut below = (lo, n_lo);
+    for _ in 0..200 {
+        let (x, nx) = cx.inertia(hi)?;
+        if nx - n_lo >= want {
+            let mut upper = (x, nx);
+            let slack = (want / 5).max(cx.opts.block_size);
+            for _ in 0..8 {
+                if upper.1 - n_lo <= want + slack {
+                    break;
+                }
+                let mid = if below.0 > 0.0 {
+                    (below.0 * upper.0).sqrt()
+                } else {
+                    0.5 * (below.0 + upper.0)
+                };
+                let (y, ny) = cx.inertia(mid)?;
+                if ny - n_lo >= want {
+                    upper = (y, ny);
+                } else {
+                    below = (y, ny);
+                }
+            }
+            return Ok(upper);
+        }
+        below = (x, nx);
+        hi = x.abs().max(f64::MIN_POSITIVE) * 4.0;
+    }
+    Err(ModalError::Bracket {
+        wanted: want,
+        reached: hi,
+        found: below.1 - n_lo,
+    })
+}
+
+/// A converged pair: (ω², residual, vector).
+type Pair = (f64, f64, Vec<f64>);
+
+enum SliceResult {
+    /// The slice holds its inertia count of found modes.
+    Done(usize),
+    /// No progress: split at this (shift, inertia).
+    Split(f64, usize),
+}
+
+/// Runs Lanczos (with restarts and locking) on one slice with its shift at `mid`.
+/// Modes already in `found` count towards the slice; converged modes up to one slice
+/// width above it are added to `found` as well (they shorten the next slice).
+fn solve_slice(
+    cx: &mut Ctx<'_, '_>,
+    s: &Slice,
+    mid: f64,
+    c: usize,
+    found: &mut Vec<Pair>,
+) -> Result<SliceResult, ModalError> {
+    let width = s.b - s.a;
+    let in_slice = |f: &Pair| f.0 >= s.a && f.0 < s.b;
+    let n = cx.k.nrows();
+    let mut have = found.iter().filter(|f| in_slice(f)).count();
+    if have >= c {
+        return Ok(SliceResult::Done(have));
+    }
+    let t0 = Instant::now();
+    let factor = ShiftedFactor::new(cx.pencil, mid)?;
+    cx.stats.factorizations += 1;
+    cx.stats.t_factor += t0.elapsed().as_secs_f64();
+    cx.stats.slices += 1;
+    for attempt in 0..4 {
+        let need = c - have;
+        let near: Vec<usize> = (0..found.len())
+            .filter(|&j| found[j].0 >= s.a - width && found[j].0 < s.b + 2.0 * width)
+            .collect();
+        let lock = Mat::from_fn(n, near.len(), |i, j| found[near[j]].2[i]);
+        let b = cx.opts.block_size.min(need.div_ceil(4).max(4));
+        let task = SliceTask {
+            k: cx.k,
+            m: cx.m,
+            factor: &factor,
+            lo: s.a,
+            hi: s.b,
+            need,
+            accept_hi: s.b + width,
+            locked: lock.as_ref(),
+            tol: cx.opts.tol,
+            floor: cx.floor,
+            block: b,
+            max_dim: (4 * need).max(need + 10 * b).max(20 * b),
+            seed: 0x5eed ^ (s.a.to_bits() >> 3) ^ ((attempt as u64) << 40),
+            par: cx.opts.par,
+        };
+        let run: LanczosRun = lanczos::run(&task)?;
+        cx.stats.solves += run.solves;
+        cx.stats.blocks += run.blocks;
+        cx.stats.t_solve += run.t_solve;
+        cx.stats.t_orth += run.t_orth;
+        cx.stats.t_ritz += run.t_ritz;
+        if attempt > 0 {
+            cx.stats.restarts += 1;
+        }
+        let got = run.omega2.len();
+        for j in 0..got {
+            found.push((
+                run.omega2[j],
+                run.residuals[j],
+                run.vectors.col(j).iter().copied().collect(),
+            ));
+        }
+        have = found.iter().filter(|f| in_slice(f)).count();
+        if have > c {
+            return Err(ModalError::NotConverged {
+                lo: s.a,
+                hi: s.b,
+                expected: c,
+                found: have,
+            });
+        }
+        if have == c {
+            return Ok(SliceResult::Done(c));
+        }
+        if got == 0 {
+            break;
+        }
+    }
+    Ok(SliceResult::Split(factor.sigma(), factor.negative_pivots()))
+}

@@ -1,0 +1,1 @@
+//! Complex modes (placeholder while building).
