@@ -1,0 +1,209 @@
+//! Dense quadratic eigenproblem $(M\lambda^2 + C\lambda + K)x = 0$, $y^H(M\lambda^2 + C\lambda + K) = 0$,
+//! with $M$ symmetric positive definite and $C$, $K$ general real (m × m).
+//!
+//! With $M = LL^\top$, $\tilde C = L^{-1}CL^{-\top}$, $\tilde K = L^{-1}KL^{-\top}$ and the time scale
+//! $\omega_0 = (\|\tilde K\|_F/\sqrt m)^{1/2}$ (rad/s), $\lambda = \omega_0\mu$ solves the standard problem
+//!
+//! $$A = \begin{bmatrix} 0 & I \\ -\tilde K/\omega_0^2 & -\tilde C/\omega_0 \end{bmatrix},\qquad
+//! A\begin{bmatrix} z \\ \mu z\end{bmatrix} = \mu \begin{bmatrix} z \\ \mu z\end{bmatrix},$$
+//!
+//! solved by faer's real Schur-based `evd_real` with left and right vectors (not the QZ
+//! algorithm, which stalls above m ≈ 520). The left vector of $A$ is $[w_1; w_2]$ with
+//! $w_2^H(\mu^2 + \mu\tilde C/\omega_0 + \tilde K/\omega_0^2) = 0$. Back-transformation: $x = L^{-\top}z$,
+//! $y = L^{-\top}w_2$. Normalization: $\|x\|_2 = 1$ and $y^H(2\lambda M + C)x = 1$. Condition
+//! number (Tisseur 2000, relative, Frobenius norms):
+//!
+//! $$\kappa(\lambda) = \frac{(|\lambda|^2\|M\| + |\lambda|\|C\| + \|K\|)\,\|x\|\,\|y\|}{|\lambda|\,|y^H(2\lambda M + C)x|}.$$
+
+use super::StabilityError;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::evd::{evd_real, evd_scratch, ComputeEigenvectors};
+use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
+use faer::{c64, Col, Mat, MatRef, Par, Side};
+
+/// One eigentriple of the quadratic problem; of a conjugate pair only $\mathrm{Im}\,\lambda > 0$ is kept.
+#[derive(Clone, Debug)]
+pub struct QepEigen {
+    /// Eigenvalue (rad/s).
+    pub lambda: c64,
+    /// Right vector, $\|x\|_2 = 1$.
+    pub x: Col<c64>,
+    /// Left vector, $y^H(2\lambda M + C)x = 1$ (unless that product vanishes).
+    pub y: Col<c64>,
+    /// Real eigenvalue (its own conjugate).
+    pub real: bool,
+    /// Relative condition number $\kappa(\lambda)$ (∞ at a defective eigenvalue).
+    pub condition: f64,
+}
+
+fn check(a: MatRef<'_, f64>, m: usize, name: &'static str) -> Result<(), StabilityError> {
+    if a.nrows() != m || a.ncols() != m {
+        return Err(StabilityError::Dimension {
+            what: name,
+            expected: m,
+            got: a.nrows(),
+        });
+    }
+    if a.col_iter().any(|c| c.iter().any(|v| !v.is_finite())) {
+        return Err(StabilityError::NonFinite(name));
+    }
+    Ok(())
+}
+
+/// $\tilde A = L^{-1} A L^{-\top}$.
+fn congruence(l: MatRef<'_, f64>, a: MatRef<'_, f64>) -> Mat<f64> {
+    let mut t = a.to_owned();
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, t.as_mut(), Par::Seq);
+    let mut tt = t.transpose().to_owned();
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, tt.as_mut(), Par::Seq);
+    tt.transpose().to_owned()
+}
+
+/// $L^{-\top} v$ for complex $v$.
+fn back(l: MatRef<'_, f64>, v: &[c64]) -> Col<c64> {
+    let m = v.len();
+    let mut r = Mat::from_fn(m, 2, |i, j| if j == 0 { v[i].re } else { v[i].im });
+    solve_upper_triangular_in_place(l.transpose(), r.as_mut(), Par::Seq);
+    Col::from_fn(m, |i| c64::new(r[(i, 0)], r[(i, 1)]))
+}
+
+/// $A v$ for real $A$, complex $v$.
+pub(crate) fn real_times(a: MatRef<'_, f64>, v: &Col<c64>) -> Col<c64> {
+    let mut out = Col::<c64>::zeros(a.nrows());
+    for j in 0..a.ncols() {
+        let vj = v[j];
+        for i in 0..a.nrows() {
+            out[i] += vj * a[(i, j)];
+        }
+    }
+    out
+}
+
+/// $u^H v$.
+pub(crate) fn dot_h(u: &Col<c64>, v: &Col<c64>) -> c64 {
+    let mut s = c64::new(0.0, 0.0);
+    for i in 0..u.nrows() {
+        s += u[i].conj() * v[i];
+    }
+    s
+}
+
+/// All eigentriples of the quadratic problem (see the module docs).
+pub fn solve_qep(
+    m: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    k: MatRef<'_, f64>,
+) -> Result<Vec<QepEigen>, StabilityError> {
+    let n = m.nrows();
+    check(m, n, "M_r")?;
+    check(c, n, "C_r")?;
+    check(k, n, "K_r")?;
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    let ms = Mat::from_fn(n, n, |i, j| 0.5 * (m[(i, j)] + m[(j, i)]));
+    let llt = ms
+        .llt(Side::Lower)
+        .map_err(|_| StabilityError::MassNotPositiveDefinite)?;
+    let l = llt.L();
+    let kt = congruence(l, k);
+    let ct = congruence(l, c);
+    let w0 = {
+        let f = kt.norm_l2() / (n as f64).sqrt();
+        if f > 0.0 && f.is_finite() {
+            f.sqrt()
+        } else {
+            1.0
+        }
+    };
+    let big = 2 * n;
+    let a = Mat::from_fn(big, big, |i, j| match (i < n, j < n) {
+        (true, true) => 0.0,
+        (true, false) => f64::from(u8::from(j - n == i)),
+        (false, true) => -kt[(i - n, j)] / (w0 * w0),
+        (false, false) => -ct[(i - n, j - n)] / w0,
+    });
+    let (mut sr, mut si) = (
+        faer::diag::Diag::<f64>::zeros(big),
+        faer::diag::Diag::<f64>::zeros(big),
+    );
+    let (mut ul, mut ur) = (Mat::<f64>::zeros(big, big), Mat::<f64>::zeros(big, big));
+    let par = Par::Seq;
+    let scratch = evd_scratch::<f64>(
+        big,
+        ComputeEigenvectors::Yes,
+        ComputeEigenvectors::Yes,
+        par,
+        Default::default(),
+    );
+    let mut mem = MemBuffer::try_new(scratch).map_err(|_| StabilityError::NoConvergence)?;
+    evd_real(
+        a.as_ref(),
+        sr.as_mut(),
+        si.as_mut(),
+        Some(ul.as_mut()),
+        Some(ur.as_mut()),
+        par,
+        MemStack::new(&mut mem),
+        Default::default(),
+    )
+    .map_err(|_| StabilityError::NoConvergence)?;
+    let (nm, nc, nk) = (m.norm_l2(), c.norm_l2(), k.norm_l2());
+    let mut out = Vec::with_capacity(n + 1);
+    let mut i = 0;
+    while i < big {
+        let (mu, re_col, im_col, real) = if si[i] == 0.0 {
+            (c64::new(sr[i], 0.0), i, None, true)
+        } else {
+            (c64::new(sr[i], si[i]), i, Some(i + 1), false)
+        };
+        // Vector of eigenvalue `mu` is re + j·im; flip to the Im > 0 member of the pair.
+        let flip = !real && si[i] < 0.0;
+        let vec_of = |u: &Mat<f64>, row: usize| {
+            let im = im_col.map_or(0.0, |ic| u[(row, ic)]);
+            let v = c64::new(u[(row, re_col)], im);
+            if flip {
+                v.conj()
+            } else {
+                v
+            }
+        };
+        let mu = if flip { mu.conj() } else { mu };
+        let z: Vec<c64> = if mu.norm() <= 1.0 {
+            (0..n).map(|r| vec_of(&ur, r)).collect()
+        } else {
+            (0..n).map(|r| vec_of(&ur, n + r) / mu).collect()
+        };
+        let w2: Vec<c64> = (0..n).map(|r| vec_of(&ul, n + r)).collect();
+        let lambda = mu * w0;
+        let mut x = back(l, &z);
+        let y = back(l, &w2);
+        let xn = x.norm_l2();
+        if xn > 0.0 {
+            x = &x * faer::Scale(c64::new(1.0 / xn, 0.0));
+        }
+        let dq = real_times(m, &x) * faer::Scale(lambda * 2.0) + real_times(c, &x);
+        let d = dot_h(&y, &dq);
+        let scale = lambda.norm_sqr() * nm + lambda.norm() * nc + nk;
+        let denom = lambda.norm() * d.norm();
+        let condition = if denom > 0.0 {
+            scale * x.norm_l2() * y.norm_l2() / denom
+        } else {
+            f64::INFINITY
+        };
+        let y = if d.norm() > f64::MIN_POSITIVE * 1e10 {
+            &y * faer::Scale(d.conj().inv())
+        } else {
+            y
+        };
+        out.push(QepEigen {
+            lambda,
+            x,
+            y,
+            real,
+            condition,
+        });
+        i += if real { 1 } else { 2 };
+    }
+    Ok(out)
+}
