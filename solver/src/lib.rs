@@ -1,7 +1,12 @@
 //! wheelrail-solver: finite-element model of four wheels on a 60 kg/m rail, its real modes and
 //! its complex-eigenvalue (friction-induced) stability analysis.
 
+pub mod assembly;
 pub mod contact;
+pub mod element;
+pub mod mesh;
+pub mod modal;
 pub mod model;
 pub mod mtx;
+pub mod stability;
 pub mod system;
