@@ -1,5 +1,8 @@
 //! wheelrail-solver: finite-element model of four wheels on a 60 kg/m rail, its real modes and
 //! its complex-eigenvalue (friction-induced) stability analysis.
 
+pub mod assembly;
+pub mod element;
+pub mod mesh;
 pub mod model;
 pub mod system;
