@@ -6,7 +6,11 @@ mod element_util;
 use element_util::{generalized_eigen, Kernel};
 use wheelrail_solver::element::{hex8_mass, hex8_stiffness, hex8_volume, hex8i_stiffness, Elastic};
 
-const STEEL: Elastic = Elastic { young: 2.06e11, poisson: 0.3, density: 7800.0 };
+const STEEL: Elastic = Elastic {
+    young: 2.06e11,
+    poisson: 0.3,
+    density: 7800.0,
+};
 
 /// A distorted (non-parallelepiped) hexahedron, C3D8 order.
 fn distorted() -> [[f64; 3]; 8] {
@@ -24,7 +28,11 @@ fn distorted() -> [[f64; 3]; 8] {
 
 /// Displacement of the linear field u = A x + b at x.
 fn linear_field(x: [f64; 3]) -> [f64; 3] {
-    let a = [[1e-3, 2e-4, -3e-4], [5e-4, -7e-4, 1e-4], [-2e-4, 3e-4, 9e-4]];
+    let a = [
+        [1e-3, 2e-4, -3e-4],
+        [5e-4, -7e-4, 1e-4],
+        [-2e-4, 3e-4, 9e-4],
+    ];
     let b = [1e-3, -2e-3, 5e-4];
     std::array::from_fn(|i| b[i] + a[i][0] * x[0] + a[i][1] * x[1] + a[i][2] * x[2])
 }
@@ -70,7 +78,11 @@ fn patch_test_on_a_distorted_mesh() {
     let fmax = (0..n).map(|i| f[(i, 0)].abs()).fold(0.0, f64::max);
     // Node 13 is the only interior node: its force must vanish.
     for c in 0..3 {
-        assert!(f[(39 + c, 0)].abs() < 1e-9 * fmax, "interior force {} vs {fmax}", f[(39 + c, 0)]);
+        assert!(
+            f[(39 + c, 0)].abs() < 1e-9 * fmax,
+            "interior force {} vs {fmax}",
+            f[(39 + c, 0)]
+        );
     }
     // The compatible hexahedron passes as well (reference).
     let (k8, _) = element_util::assemble(&nodes, &hexes, hex8_stiffness, &STEEL);
@@ -83,7 +95,11 @@ fn constant_strain_energy_is_exact() {
     let x = distorted();
     let k = hex8i_stiffness(&x, &STEEL);
     let u = nalgebra::SVector::<f64, 24>::from_fn(|d, _| linear_field(x[d / 3])[d % 3]);
-    let a = [[1e-3, 2e-4, -3e-4], [5e-4, -7e-4, 1e-4], [-2e-4, 3e-4, 9e-4]];
+    let a = [
+        [1e-3, 2e-4, -3e-4],
+        [5e-4, -7e-4, 1e-4],
+        [-2e-4, 3e-4, 9e-4],
+    ];
     let eps = nalgebra::SVector::<f64, 6>::from([
         a[0][0],
         a[1][1],
@@ -94,14 +110,20 @@ fn constant_strain_energy_is_exact() {
     ]);
     let exact = 0.5 * (eps.transpose() * STEEL.d_matrix() * eps)[0] * hex8_volume(&x);
     let energy = 0.5 * (u.transpose() * k * u)[0];
-    assert!((energy - exact).abs() < 1e-10 * exact, "{energy} vs {exact}");
+    assert!(
+        (energy - exact).abs() < 1e-10 * exact,
+        "{energy} vs {exact}"
+    );
 }
 
 #[test]
 fn mass_is_rho_v() {
     let x = distorted();
     let m = hex8_mass(&x, STEEL.density);
-    let total: f64 = (0..24).map(|i| (0..24).map(|j| m[(i, j)]).sum::<f64>()).sum::<f64>() / 3.0;
+    let total: f64 = (0..24)
+        .map(|i| (0..24).map(|j| m[(i, j)]).sum::<f64>())
+        .sum::<f64>()
+        / 3.0;
     let v = hex8_volume(&x);
     assert!((total - STEEL.density * v).abs() < 1e-12 * total);
 }

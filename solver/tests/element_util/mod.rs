@@ -45,7 +45,12 @@ pub fn box_mesh(n: [usize; 3], l: [f64; 3]) -> (Vec<[f64; 3]>, Vec<[usize; 8]>) 
 pub type Kernel = fn(&[[f64; 3]; 8], &Elastic) -> SMatrix<f64, 24, 24>;
 
 /// Dense global stiffness and consistent mass (DOF 3·node + axis).
-pub fn assemble(nodes: &[[f64; 3]], hexes: &[[usize; 8]], kernel: Kernel, mat: &Elastic) -> (Mat<f64>, Mat<f64>) {
+pub fn assemble(
+    nodes: &[[f64; 3]],
+    hexes: &[[usize; 8]],
+    kernel: Kernel,
+    mat: &Elastic,
+) -> (Mat<f64>, Mat<f64>) {
     let n = 3 * nodes.len();
     let mut k = Mat::<f64>::zeros(n, n);
     let mut m = Mat::<f64>::zeros(n, n);
@@ -74,7 +79,9 @@ pub fn restrict(a: &Mat<f64>, keep: &[usize]) -> Mat<f64> {
 
 /// Eigenvalues ω² (ascending) and M-orthonormal eigenvectors of K φ = ω² M φ.
 pub fn generalized_eigen(k: &Mat<f64>, m: &Mat<f64>) -> (Vec<f64>, Mat<f64>) {
-    let llt = m.llt(Side::Lower).expect("mass matrix is positive definite");
+    let llt = m
+        .llt(Side::Lower)
+        .expect("mass matrix is positive definite");
     let l = llt.L().to_owned();
     let mut a = k.clone();
     l.solve_lower_triangular_in_place(&mut a);
