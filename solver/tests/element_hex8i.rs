@@ -63,10 +63,9 @@ fn patch_test_on_a_distorted_mesh() {
     for (i, p) in nodes.iter_mut().enumerate() {
         let f = (i as f64 * 0.7).sin() * 0.08;
         let g = (i as f64 * 1.3).cos() * 0.06;
-        for c in 0..3 {
-            let inner = p[c] > 0.0 && p[c] < 1.0;
-            if inner {
-                p[c] += if c == 1 { g } else { f };
+        for (c, v) in p.iter_mut().enumerate() {
+            if *v > 0.0 && *v < 1.0 {
+                *v += if c == 1 { g } else { f };
             }
         }
     }

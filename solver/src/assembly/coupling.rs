@@ -61,11 +61,11 @@ pub fn pair_matrix(n: usize, contacts: &[ContactPair], friction: bool) -> Result
         let left = if friction { c.sliding } else { c.normal };
         for (ri, rs) in [(c.wheel_dofs, 1.0), (c.rail_dofs, -1.0)] {
             for (ci, cs) in [(c.wheel_dofs, 1.0), (c.rail_dofs, -1.0)] {
-                for i in 0..3 {
-                    for j in 0..3 {
-                        let v = rs * cs * left[i] * c.normal[j];
+                for (&row, &l) in ri.iter().zip(&left) {
+                    for (&col, &nj) in ci.iter().zip(&c.normal) {
+                        let v = rs * cs * l * nj;
                         if v != 0.0 {
-                            t.push(Triplet::new(ri[i], ci[j], v));
+                            t.push(Triplet::new(row, col, v));
                         }
                     }
                 }

@@ -51,7 +51,10 @@ pub enum BuildError {
 
 /// Elements of identical shape up to translation and of the same material share their matrices:
 /// the key is the material and the node coordinates relative to node 0, rounded to 1 nm.
-fn classify(mesh: &Mesh) -> (Vec<u32>, Vec<(Material, [[f64; 3]; 8])>) {
+/// A distinct element: its material and node coordinates.
+type ElementClass = (Material, [[f64; 3]; 8]);
+
+fn classify(mesh: &Mesh) -> (Vec<u32>, Vec<ElementClass>) {
     let mut map: HashMap<(Material, [i64; 21]), u32> = HashMap::new();
     let mut reps = Vec::new();
     let class = mesh

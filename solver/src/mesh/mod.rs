@@ -65,7 +65,7 @@ impl Mesh {
     pub fn add_hex(&mut self, mut h: [usize; 8], part: Part, mat: Material) -> Result<(), String> {
         let x: [[f64; 3]; 8] = std::array::from_fn(|a| self.nodes[h[a]]);
         let det = jacobian(&x, [0.0; 3]).determinant();
-        if !(det.abs() > 0.0) {
+        if det == 0.0 || !det.is_finite() {
             return Err(format!(
                 "degenerate element in {} at {:?}",
                 part.name(),

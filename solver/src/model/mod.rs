@@ -24,25 +24,13 @@ pub enum ModelError {
     #[error("unknown section [{section}]: allowed sections are {allowed}")]
     UnknownSection { section: String, allowed: String },
     #[error("unknown key `{key}` in section [{section}]: allowed keys are {allowed}")]
-    UnknownKey {
-        section: String,
-        key: String,
-        allowed: String,
-    },
+    UnknownKey { section: String, key: String, allowed: String },
     #[error("unknown parameter `{name}`: known parameters are {allowed}")]
     UnknownParameter { name: String, allowed: String },
     #[error("`{key}` = {value}: expected {expected}")]
-    WrongType {
-        key: String,
-        value: String,
-        expected: String,
-    },
+    WrongType { key: String, value: String, expected: String },
     #[error("`{key}` = {value} is not allowed: expected {allowed}")]
-    OutOfRange {
-        key: String,
-        value: String,
-        allowed: String,
-    },
+    OutOfRange { key: String, value: String, allowed: String },
     #[error("{0}")]
     Inconsistent(String),
 }
@@ -55,9 +43,7 @@ pub struct Model {
 
 impl Default for Model {
     fn default() -> Self {
-        Model {
-            params: Parameters::default(),
-        }
+        Model { params: Parameters::default() }
     }
 }
 
@@ -83,9 +69,7 @@ fn list(names: impl Iterator<Item = &'static str>) -> String {
 impl Model {
     /// Parses and validates a model file.
     pub fn from_toml_str(text: &str) -> Result<Model, ModelError> {
-        let table: toml::Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| ModelError::Syntax(e.to_string()))?;
+        let table: toml::Table = text.parse().map_err(|e: toml::de::Error| ModelError::Syntax(e.to_string()))?;
         let mut model = Model::default();
         for (section, body) in &table {
             if !section_names().contains(&section.as_str()) {
@@ -102,17 +86,11 @@ impl Model {
                 });
             };
             for (key, value) in body {
-                let Some(spec) = SPECS.iter().find(|s| s.section == section && s.name == key)
-                else {
+                let Some(spec) = SPECS.iter().find(|s| s.section == section && s.name == key) else {
                     return Err(ModelError::UnknownKey {
                         section: section.clone(),
                         key: key.clone(),
-                        allowed: list(
-                            SPECS
-                                .iter()
-                                .filter(|s| s.section == section)
-                                .map(|s| s.name),
-                        ),
+                        allowed: list(SPECS.iter().filter(|s| s.section == section).map(|s| s.name)),
                     });
                 };
                 let v = toml_number(spec, value)?;

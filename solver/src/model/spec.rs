@@ -24,44 +24,19 @@ pub struct Range {
 
 impl Range {
     pub const fn closed(lo: f64, hi: f64) -> Self {
-        Range {
-            lo,
-            lo_open: false,
-            hi,
-            hi_open: false,
-        }
+        Range { lo, lo_open: false, hi, hi_open: false }
     }
     pub const fn positive() -> Self {
-        Range {
-            lo: 0.0,
-            lo_open: true,
-            hi: f64::INFINITY,
-            hi_open: true,
-        }
+        Range { lo: 0.0, lo_open: true, hi: f64::INFINITY, hi_open: true }
     }
     pub const fn non_negative() -> Self {
-        Range {
-            lo: 0.0,
-            lo_open: false,
-            hi: f64::INFINITY,
-            hi_open: true,
-        }
+        Range { lo: 0.0, lo_open: false, hi: f64::INFINITY, hi_open: true }
     }
     pub const fn right_open(lo: f64, hi: f64) -> Self {
-        Range {
-            lo,
-            lo_open: false,
-            hi,
-            hi_open: true,
-        }
+        Range { lo, lo_open: false, hi, hi_open: true }
     }
     pub const fn open(lo: f64, hi: f64) -> Self {
-        Range {
-            lo,
-            lo_open: true,
-            hi,
-            hi_open: true,
-        }
+        Range { lo, lo_open: true, hi, hi_open: true }
     }
 
     /// True when `v` is finite and inside the range.
@@ -69,16 +44,8 @@ impl Range {
         if !v.is_finite() {
             return false;
         }
-        let above = if self.lo_open {
-            v > self.lo
-        } else {
-            v >= self.lo
-        };
-        let below = if self.hi_open {
-            v < self.hi
-        } else {
-            v <= self.hi
-        };
+        let above = if self.lo_open { v > self.lo } else { v >= self.lo };
+        let below = if self.hi_open { v < self.hi } else { v <= self.hi };
         above && below
     }
 
@@ -90,10 +57,7 @@ impl Range {
             let op = if self.lo_open { ">" } else { ">=" };
             format!("a finite number {op} {}", self.lo)
         } else {
-            format!(
-                "a finite number with {} {lo} value {hi} {}",
-                self.lo, self.hi
-            )
+            format!("a finite number with {} {lo} value {hi} {}", self.lo, self.hi)
         }
     }
 }

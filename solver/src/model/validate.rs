@@ -71,8 +71,7 @@ pub(super) fn check_consistency(p: &Parameters) -> Result<(), ModelError> {
             wavelength / MIN_ELEMENTS_PER_WAVELENGTH
         ));
     }
-    if !(p.bore_diameter < p.hub_diameter && p.hub_diameter < p.wheel_diameter - 2.0 * p.rim_depth)
-    {
+    if !(p.bore_diameter < p.hub_diameter && p.hub_diameter < p.wheel_diameter - 2.0 * p.rim_depth) {
         return bad(format!(
             "wheel geometry: need bore_diameter ({}) < hub_diameter ({}) < wheel_diameter - 2 rim_depth ({})",
             p.bore_diameter,
