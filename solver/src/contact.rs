@@ -55,7 +55,11 @@ pub fn elliptic_ke(k: f64) -> (f64, f64) {
 /// Hertz contact of two steel bodies with curvature sums `a_curv` ≤ `b_curv` (1/m) under normal
 /// load `load` (N).
 pub fn hertz(a_curv: f64, b_curv: f64, young: f64, poisson: f64, load: f64) -> Hertz {
-    let (small, large) = if a_curv <= b_curv { (a_curv, b_curv) } else { (b_curv, a_curv) };
+    let (small, large) = if a_curv <= b_curv {
+        (a_curv, b_curv)
+    } else {
+        (b_curv, a_curv)
+    };
     let ratio = large / small;
     let e_star = young / (2.0 * (1.0 - poisson * poisson));
     // B/A as a function of the eccentricity grows monotonically from 1 (e = 0) to infinity (e → 1).
@@ -81,12 +85,22 @@ pub fn hertz(a_curv: f64, b_curv: f64, young: f64, poisson: f64, load: f64) -> H
     let (k, ee) = elliptic_ke(e);
     let e2 = e * e;
     // (K − E)/e², by its series where the difference cancels.
-    let k_minus_e_over_e2 = if e < 1e-3 { PI / 4.0 * (1.0 + 0.375 * e2) } else { (k - ee) / e2 };
+    let k_minus_e_over_e2 = if e < 1e-3 {
+        PI / 4.0 * (1.0 + 0.375 * e2)
+    } else {
+        (k - ee) / e2
+    };
     let a = (3.0 * load * k_minus_e_over_e2 / (2.0 * PI * small * e_star)).cbrt();
     let b = a * (1.0 - e2).sqrt();
     let p0 = 3.0 * load / (2.0 * PI * a * b);
     let approach = p0 * b * k / e_star;
-    Hertz { a, b, p0, approach, stiffness: 1.5 * load / approach }
+    Hertz {
+        a,
+        b,
+        p0,
+        approach,
+        stiffness: 1.5 * load / approach,
+    }
 }
 
 /// Linearized contact stiffness k_H (N/m) of the model's wheels on its rail at `wheel_load`.

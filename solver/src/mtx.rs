@@ -15,7 +15,11 @@ pub enum MtxError {
     #[error("{path}: cannot read: {source}")]
     Io { path: PathBuf, source: std::io::Error },
     #[error("{path}, line {line}: {message}")]
-    Format { path: PathBuf, line: usize, message: String },
+    Format {
+        path: PathBuf,
+        line: usize,
+        message: String,
+    },
     #[error("{path}: {message}")]
     Invalid { path: PathBuf, message: String },
 }
@@ -31,28 +35,56 @@ pub struct UserMatrices {
 }
 
 fn fmt_err(path: &Path, line: usize, message: impl Into<String>) -> MtxError {
-    MtxError::Format { path: path.to_path_buf(), line, message: message.into() }
+    MtxError::Format {
+        path: path.to_path_buf(),
+        line,
+        message: message.into(),
+    }
 }
 
 /// Reads one coordinate-format Matrix Market file.
 pub fn read_mtx(path: &Path) -> Result<Csc, MtxError> {
-    let text = std::fs::read_to_string(path).map_err(|source| MtxError::Io { path: path.to_path_buf(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| MtxError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
     let mut lines = text.lines().enumerate();
     let (_, header) = lines.next().ok_or_else(|| fmt_err(path, 1, "empty file"))?;
-    let words: Vec<String> = header.split_whitespace().map(|w| w.to_ascii_lowercase()).collect();
+    let words: Vec<String> = header
+        .split_whitespace()
+        .map(|w| w.to_ascii_lowercase())
+        .collect();
     if words.len() != 5 || words[0] != "%%matrixmarket" || words[1] != "matrix" {
-        return Err(fmt_err(path, 1, format!("expected `%%MatrixMarket matrix coordinate real general|symmetric`, found `{header}`")));
+        return Err(fmt_err(
+            path,
+            1,
+            format!("expected `%%MatrixMarket matrix coordinate real general|symmetric`, found `{header}`"),
+        ));
     }
     if words[2] != "coordinate" {
-        return Err(fmt_err(path, 1, format!("format `{}` is not supported: use `coordinate`", words[2])));
+        return Err(fmt_err(
+            path,
+            1,
+            format!("format `{}` is not supported: use `coordinate`", words[2]),
+        ));
     }
     if words[3] != "real" && words[3] != "integer" {
-        return Err(fmt_err(path, 1, format!("field `{}` is not supported: use `real`", words[3])));
+        return Err(fmt_err(
+            path,
+            1,
+            format!("field `{}` is not supported: use `real`", words[3]),
+        ));
     }
     let symmetric = match words[4].as_str() {
         "general" => false,
         "symmetric" => true,
-        other => return Err(fmt_err(path, 1, format!("symmetry `{other}` is not supported: use `general` or `symmetric`"))),
+        other => {
+            return Err(fmt_err(
+                path,
+                1,
+                format!("symmetry `{other}` is not supported: use `general` or `symmetric`"),
+            ))
+        }
     };
     let mut size: Option<(usize, usize, usize)> = None;
     let mut triplets = Vec::new();
@@ -68,21 +100,47 @@ pub fn read_mtx(path: &Path) -> Result<Csc, MtxError> {
                 let parsed: Result<Vec<usize>, _> = fields.iter().map(|f| f.parse::<usize>()).collect();
                 match parsed.as_deref() {
                     Ok([r, c, n]) => size = Some((*r, *c, *n)),
-                    _ => return Err(fmt_err(path, line_no, format!("expected `rows columns entries`, found `{trimmed}`"))),
+                    _ => {
+                        return Err(fmt_err(
+                            path,
+                            line_no,
+                            format!("expected `rows columns entries`, found `{trimmed}`"),
+                        ))
+                    }
                 }
             }
             Some((rows, cols, _)) => {
                 if fields.len() != 3 {
-                    return Err(fmt_err(path, line_no, format!("expected `row column value`, found `{trimmed}`")));
+                    return Err(fmt_err(
+                        path,
+                        line_no,
+                        format!("expected `row column value`, found `{trimmed}`"),
+                    ));
                 }
-                let (Ok(i), Ok(j), Ok(v)) = (fields[0].parse::<usize>(), fields[1].parse::<usize>(), fields[2].parse::<f64>()) else {
-                    return Err(fmt_err(path, line_no, format!("cannot parse `{trimmed}` as `row column value`")));
+                let (Ok(i), Ok(j), Ok(v)) = (
+                    fields[0].parse::<usize>(),
+                    fields[1].parse::<usize>(),
+                    fields[2].parse::<f64>(),
+                ) else {
+                    return Err(fmt_err(
+                        path,
+                        line_no,
+                        format!("cannot parse `{trimmed}` as `row column value`"),
+                    ));
                 };
                 if i == 0 || j == 0 || i > rows || j > cols {
-                    return Err(fmt_err(path, line_no, format!("index ({i}, {j}) outside the {rows} x {cols} matrix (indices are 1-based)")));
+                    return Err(fmt_err(
+                        path,
+                        line_no,
+                        format!("index ({i}, {j}) outside the {rows} x {cols} matrix (indices are 1-based)"),
+                    ));
                 }
                 if !v.is_finite() {
-                    return Err(fmt_err(path, line_no, format!("value {v} at ({i}, {j}) is not finite")));
+                    return Err(fmt_err(
+                        path,
+                        line_no,
+                        format!("value {v} at ({i}, {j}) is not finite"),
+                    ));
                 }
                 triplets.push(Triplet::new(i - 1, j - 1, v));
                 if symmetric && i != j {
@@ -94,12 +152,21 @@ pub fn read_mtx(path: &Path) -> Result<Csc, MtxError> {
     let Some((rows, cols, entries)) = size else {
         return Err(fmt_err(path, 1, "missing the size line `rows columns entries`"));
     };
-    let stored = if symmetric { triplets.iter().filter(|t| t.row >= t.col).count() } else { triplets.len() };
+    let stored = if symmetric {
+        triplets.iter().filter(|t| t.row >= t.col).count()
+    } else {
+        triplets.len()
+    };
     if stored != entries {
-        return Err(MtxError::Invalid { path: path.to_path_buf(), message: format!("the size line announces {entries} entries but the file has {stored}") });
+        return Err(MtxError::Invalid {
+            path: path.to_path_buf(),
+            message: format!("the size line announces {entries} entries but the file has {stored}"),
+        });
     }
-    Csc::try_new_from_triplets(rows, cols, &triplets)
-        .map_err(|e| MtxError::Invalid { path: path.to_path_buf(), message: format!("cannot assemble the matrix: {e:?}") })
+    Csc::try_new_from_triplets(rows, cols, &triplets).map_err(|e| MtxError::Invalid {
+        path: path.to_path_buf(),
+        message: format!("cannot assemble the matrix: {e:?}"),
+    })
 }
 
 /// Writes `a` in coordinate format; `symmetric` stores the lower triangle only.
@@ -119,8 +186,15 @@ pub fn write_mtx(path: &Path, a: &Csc, symmetric: bool) -> Result<(), MtxError> 
         }
     }
     let kind = if symmetric { "symmetric" } else { "general" };
-    let text = format!("%%MatrixMarket matrix coordinate real {kind}\n% written by wheelrail\n{} {} {count}\n{body}", a.nrows(), a.ncols());
-    std::fs::write(path, text).map_err(|source| MtxError::Io { path: path.to_path_buf(), source })
+    let text = format!(
+        "%%MatrixMarket matrix coordinate real {kind}\n% written by wheelrail\n{} {} {count}\n{body}",
+        a.nrows(),
+        a.ncols()
+    );
+    std::fs::write(path, text).map_err(|source| MtxError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// Largest |A − Aᵀ| relative to the largest |A| entry.
@@ -138,7 +212,11 @@ pub fn asymmetry(a: &Csc) -> f64 {
         let w = entries.get(&(j, i)).copied().unwrap_or(0.0);
         worst = worst.max((v - w).abs());
     }
-    if largest > 0.0 { worst / largest } else { 0.0 }
+    if largest > 0.0 {
+        worst / largest
+    } else {
+        0.0
+    }
 }
 
 /// Reads `M.mtx`, `K.mtx`, optional `C.mtx` and `Kf.mtx` from `dir` and checks that they fit.
@@ -146,18 +224,28 @@ pub fn read_matrices(dir: &Path) -> Result<UserMatrices, MtxError> {
     let file = |name: &str| dir.join(name);
     let mass = read_mtx(&file("M.mtx"))?;
     let stiffness = read_mtx(&file("K.mtx"))?;
-    let damping = if file("C.mtx").exists() { Some(read_mtx(&file("C.mtx"))?) } else { None };
+    let damping = if file("C.mtx").exists() {
+        Some(read_mtx(&file("C.mtx"))?)
+    } else {
+        None
+    };
     let friction = read_mtx(&file("Kf.mtx"))?;
     let n = mass.nrows();
     let check = |name: &str, a: &Csc, must_be_symmetric: bool| -> Result<(), MtxError> {
         let path = file(name);
         if a.nrows() != n || a.ncols() != n {
-            return Err(MtxError::Invalid { path, message: format!("is {} x {}, but M.mtx is {n} x {n}", a.nrows(), a.ncols()) });
+            return Err(MtxError::Invalid {
+                path,
+                message: format!("is {} x {}, but M.mtx is {n} x {n}", a.nrows(), a.ncols()),
+            });
         }
         if must_be_symmetric {
             let s = asymmetry(a);
             if s > 1e-10 {
-                return Err(MtxError::Invalid { path, message: format!("must be symmetric: relative asymmetry {s:.3e} exceeds 1e-10") });
+                return Err(MtxError::Invalid {
+                    path,
+                    message: format!("must be symmetric: relative asymmetry {s:.3e} exceeds 1e-10"),
+                });
             }
         }
         Ok(())
@@ -168,5 +256,10 @@ pub fn read_matrices(dir: &Path) -> Result<UserMatrices, MtxError> {
         check("C.mtx", c, true)?;
     }
     check("Kf.mtx", &friction, false)?;
-    Ok(UserMatrices { mass, damping, stiffness, friction })
+    Ok(UserMatrices {
+        mass,
+        damping,
+        stiffness,
+        friction,
+    })
 }

@@ -11,20 +11,14 @@ fn system() -> &'static System {
     static SYS: OnceLock<System> = OnceLock::new();
     SYS.get_or_init(|| {
         let t = std::time::Instant::now();
-        let sys = build_system(&Parameters::default(), &|s| eprintln!("{s}"))
-            .expect("default model builds");
+        let sys = build_system(&Parameters::default(), &|s| eprintln!("{s}")).expect("default model builds");
         eprintln!("build time {:.2} s", t.elapsed().as_secs_f64());
         sys
     })
 }
 
 fn term<'a>(sys: &'a System, name: &str) -> &'a Csc {
-    &sys.stiffness
-        .terms
-        .iter()
-        .find(|(n, _)| n == name)
-        .expect(name)
-        .1
+    &sys.stiffness.terms.iter().find(|(n, _)| n == name).expect(name).1
 }
 
 /// uᵀ A v for sparse A.
@@ -87,13 +81,7 @@ fn spring_totals_per_sleeper_and_wheel_equal_the_parameters() {
         .mesh
         .node_part
         .iter()
-        .filter_map(|q| {
-            if let Part::Sleeper(k) = q {
-                Some(*k)
-            } else {
-                None
-            }
-        })
+        .filter_map(|q| if let Part::Sleeper(k) = q { Some(*k) } else { None })
         .max()
         .unwrap() as usize
         + 1;
@@ -119,10 +107,7 @@ fn spring_totals_per_sleeper_and_wheel_equal_the_parameters() {
     let all_sleepers_y = indicator(sys, |q| matches!(q, Part::Sleeper(_)), 1);
     let wheels_x = indicator(sys, |q| matches!(q, Part::Wheel(_)), 0);
     assert!((form(term(sys, "K_RV"), &rail_z, &rail_z) - n_sleepers as f64).abs() < 1e-9);
-    assert!(
-        (form(term(sys, "K_SL"), &all_sleepers_y, &all_sleepers_y) - n_sleepers as f64).abs()
-            < 1e-9
-    );
+    assert!((form(term(sys, "K_SL"), &all_sleepers_y, &all_sleepers_y) - n_sleepers as f64).abs() < 1e-9);
     assert!((form(term(sys, "K_PX"), &wheels_x, &wheels_x) - 4.0).abs() < 1e-9);
 }
 
@@ -213,16 +198,8 @@ fn matrices_are_symmetric_free_and_banded() {
         .iter()
         .zip(k.val())
         .all(|(c, k)| (c - beta * k).abs() <= 1e-12 * k.abs()));
-    let band = k
-        .triplet_iter()
-        .map(|t| t.row.abs_diff(t.col))
-        .max()
-        .unwrap();
-    assert!(
-        band < sys.dofs() / 100,
-        "bandwidth {band} of {}",
-        sys.dofs()
-    );
+    let band = k.triplet_iter().map(|t| t.row.abs_diff(t.col)).max().unwrap();
+    assert!(band < sys.dofs() / 100, "bandwidth {band} of {}", sys.dofs());
 }
 
 /// The paper-scale mesh (`mesh_refinement = 2.1`): run with `--ignored` (several GB).

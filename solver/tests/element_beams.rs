@@ -53,10 +53,7 @@ fn free_bar_bending_and_axial_frequencies() {
         .map(|m| m.0)
         .next()
         .expect("an axial mode");
-    assert!(
-        (axial - fa).abs() < 0.01 * fa,
-        "axial {axial} Hz vs {fa} Hz"
-    );
+    assert!((axial - fa).abs() < 0.01 * fa, "axial {axial} Hz vs {fa} Hz");
 }
 
 #[test]
@@ -67,14 +64,8 @@ fn plain_hexahedra_lock_in_bending() {
         eprintln!("{n:?}: first bending C3D8I {fi:.2} Hz, C3D8 {f8:.2} Hz");
         // Both are near Euler–Bernoulli with incompatible modes; plain hexahedra are far stiffer
         // (bending stiffness ∝ f²: +42 % on 20 × 2 × 2, +166 % on 10 × 1 × 1).
-        assert!(
-            (fi / euler_bernoulli_first() - 1.0).abs() < 0.02,
-            "C3D8I {fi} Hz"
-        );
-        assert!(
-            f8 > 1.15 * fi,
-            "plain hex {f8} Hz, incompatible modes {fi} Hz"
-        );
+        assert!((fi / euler_bernoulli_first() - 1.0).abs() < 0.02, "C3D8I {fi} Hz");
+        assert!(f8 > 1.15 * fi, "plain hex {f8} Hz, incompatible modes {fi} Hz");
     }
 }
 
@@ -83,8 +74,7 @@ fn nafems_fv52_simply_supported_thick_plate() {
     let mat = Elastic::new(2.0e11, 0.3, 8000.0);
     let (nodes, hexes) = box_mesh([12, 12, 2], [10.0, 10.0, 1.0]);
     let (k, m) = assemble(&nodes, &hexes, hex8i_stiffness, &mat);
-    let edge =
-        |p: &[f64; 3]| p[2] == 0.0 && (p[0] == 0.0 || p[0] == 10.0 || p[1] == 0.0 || p[1] == 10.0);
+    let edge = |p: &[f64; 3]| p[2] == 0.0 && (p[0] == 0.0 || p[0] == 10.0 || p[1] == 0.0 || p[1] == 10.0);
     let keep: Vec<usize> = (0..3 * nodes.len())
         .filter(|&d| !(d % 3 == 2 && edge(&nodes[d / 3])))
         .collect();

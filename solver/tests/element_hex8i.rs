@@ -28,11 +28,7 @@ fn distorted() -> [[f64; 3]; 8] {
 
 /// Displacement of the linear field u = A x + b at x.
 fn linear_field(x: [f64; 3]) -> [f64; 3] {
-    let a = [
-        [1e-3, 2e-4, -3e-4],
-        [5e-4, -7e-4, 1e-4],
-        [-2e-4, 3e-4, 9e-4],
-    ];
+    let a = [[1e-3, 2e-4, -3e-4], [5e-4, -7e-4, 1e-4], [-2e-4, 3e-4, 9e-4]];
     let b = [1e-3, -2e-3, 5e-4];
     std::array::from_fn(|i| b[i] + a[i][0] * x[0] + a[i][1] * x[1] + a[i][2] * x[2])
 }
@@ -94,11 +90,7 @@ fn constant_strain_energy_is_exact() {
     let x = distorted();
     let k = hex8i_stiffness(&x, &STEEL);
     let u = nalgebra::SVector::<f64, 24>::from_fn(|d, _| linear_field(x[d / 3])[d % 3]);
-    let a = [
-        [1e-3, 2e-4, -3e-4],
-        [5e-4, -7e-4, 1e-4],
-        [-2e-4, 3e-4, 9e-4],
-    ];
+    let a = [[1e-3, 2e-4, -3e-4], [5e-4, -7e-4, 1e-4], [-2e-4, 3e-4, 9e-4]];
     let eps = nalgebra::SVector::<f64, 6>::from([
         a[0][0],
         a[1][1],
@@ -109,10 +101,7 @@ fn constant_strain_energy_is_exact() {
     ]);
     let exact = 0.5 * (eps.transpose() * STEEL.d_matrix() * eps)[0] * hex8_volume(&x);
     let energy = 0.5 * (u.transpose() * k * u)[0];
-    assert!(
-        (energy - exact).abs() < 1e-10 * exact,
-        "{energy} vs {exact}"
-    );
+    assert!((energy - exact).abs() < 1e-10 * exact, "{energy} vs {exact}");
 }
 
 #[test]

@@ -18,11 +18,7 @@ fn rail_profile_matches_chn60_within_three_percent() {
         let p = rail_profile(0.3, refinement).properties();
         eprintln!("refinement {refinement}: {p:?}");
         assert!(close(p.area, RAIL_AREA, 0.03), "area {}", p.area);
-        assert!(
-            close(p.i_vv, RAIL_I_VERTICAL, 0.03),
-            "I vertical {}",
-            p.i_vv
-        );
+        assert!(close(p.i_vv, RAIL_I_VERTICAL, 0.03), "I vertical {}", p.i_vv);
         assert!(close(p.i_uu, RAIL_I_LATERAL, 0.03), "I lateral {}", p.i_uu);
         assert!(
             close(p.centroid[1], RAIL_CENTROID_HEIGHT, 0.03),
@@ -82,17 +78,11 @@ fn slices_hit_wheels_and_seat_edges_with_bounded_spacing() {
 fn sleepers_are_evenly_spaced_on_the_rail() {
     let p = Parameters::default();
     let x = sleeper_positions(&p);
-    assert_eq!(
-        x.len(),
-        (p.rail_length / p.sleeper_spacing).floor() as usize + 1
-    );
+    assert_eq!(x.len(), (p.rail_length / p.sleeper_spacing).floor() as usize + 1);
     for w in x.windows(2) {
         assert!((w[1] - w[0] - p.sleeper_spacing).abs() < 1e-12);
     }
-    assert!(
-        (x[0] + x[x.len() - 1]).abs() < 1e-12,
-        "symmetric about x = 0"
-    );
+    assert!((x[0] + x[x.len() - 1]).abs() < 1e-12, "symmetric about x = 0");
     assert!(x[x.len() - 1] + p.sleeper_width / 2.0 <= p.rail_length / 2.0);
 }
 

@@ -24,16 +24,8 @@ fn check_against_dense(k: &Csc, m: &Csc, w2_max: f64, target: usize, block: usiz
         .copied()
         .filter(|&w| w >= opts.sigma_lo && w < w2_max)
         .collect();
-    assert_eq!(
-        modes.sturm_count,
-        expected.len(),
-        "Sturm count vs dense count"
-    );
-    assert_eq!(
-        modes.omega2.len(),
-        expected.len(),
-        "modes found vs dense count"
-    );
+    assert_eq!(modes.sturm_count, expected.len(), "Sturm count vs dense count");
+    assert_eq!(modes.omega2.len(), expected.len(), "modes found vs dense count");
     // The dense reference itself carries an absolute error ≈ ε·λ_max (Cholesky of M).
     let dense_floor = 1e-14 * dense.last().unwrap().abs();
     for (got, want) in modes.omega2.iter().zip(&expected) {

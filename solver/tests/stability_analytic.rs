@@ -5,8 +5,8 @@ mod stability_common;
 use faer::Mat;
 use stability_common::*;
 use wheelrail_solver::stability::{
-    complex_modes, effective_damping_ratio, sensitivity_dense, solve_qep, DenseDerivative,
-    QuadraticSystem, Sensitivity, SensitivityOptions,
+    complex_modes, effective_damping_ratio, sensitivity_dense, solve_qep, DenseDerivative, QuadraticSystem,
+    Sensitivity, SensitivityOptions,
 };
 
 #[test]
@@ -89,10 +89,7 @@ fn hoffmann_flutter_threshold_is_exact() {
         let below = h.max_re(0.999 * mu_c);
         let above = h.max_re(1.001 * mu_c);
         assert!(below <= 1e-9, "c = {c}: stable below μ_c, max Re = {below}");
-        assert!(
-            above > 1e-6,
-            "c = {c}: unstable above μ_c, max Re = {above}"
-        );
+        assert!(above > 1e-6, "c = {c}: unstable above μ_c, max Re = {above}");
     }
 }
 
@@ -149,9 +146,6 @@ fn hoffmann_undamped_frequencies_merge_and_coalescence_is_flagged() {
             &d,
             &SensitivityOptions::default(),
         );
-        assert!(
-            matches!(s, Sensitivity::Simple { .. }),
-            "simple at μ_c/2: {s:?}"
-        );
+        assert!(matches!(s, Sensitivity::Simple { .. }), "simple at μ_c/2: {s:?}");
     }
 }

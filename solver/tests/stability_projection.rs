@@ -65,15 +65,9 @@ fn truncated_basis_converges_as_modes_are_added() {
         let basis = phi.subcols(0, nb).to_owned();
         let red = complex_modes(&sys, basis.as_ref(), (0.0, 1e9), faer::Par::Seq).unwrap();
         let got: Vec<_> = red.all_lambda.clone();
-        let err = targets
-            .iter()
-            .map(|&t| nearest_rel(t, &got))
-            .fold(0.0, f64::max);
+        let err = targets.iter().map(|&t| nearest_rel(t, &got)).fold(0.0, f64::max);
         eprintln!("N = {nb}: max relative error of 5 lowest eigenvalues {err:.3e}");
-        assert!(
-            err <= last * 1.01 + 1e-13,
-            "error grows: {err} after {last}"
-        );
+        assert!(err <= last * 1.01 + 1e-13, "error grows: {err} after {last}");
         last = err;
     }
     assert!(last < 1e-11);

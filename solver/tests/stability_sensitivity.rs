@@ -4,8 +4,8 @@ mod stability_common;
 use faer::{c64, Mat};
 use stability_common::*;
 use wheelrail_solver::stability::{
-    complex_modes, sensitivity_dense, sensitivity_sparse, solve_qep, DenseDerivative,
-    QuadraticSystem, Sensitivity, SensitivityOptions, SparseDerivative,
+    complex_modes, sensitivity_dense, sensitivity_sparse, solve_qep, DenseDerivative, QuadraticSystem,
+    Sensitivity, SensitivityOptions, SparseDerivative,
 };
 
 fn rand_mat(n: usize, r: &mut Lcg, sym: bool, s: f64) -> Mat<f64> {
@@ -142,8 +142,7 @@ fn sparse_full_sensitivity_matches_finite_differences() {
         let Sensitivity::Simple { dlambda, .. } = s else {
             panic!("unexpected {s:?}")
         };
-        let fd = (nearest(&plus.all_lambda, md.lambda) - nearest(&minus.all_lambda, md.lambda))
-            / (2.0 * h);
+        let fd = (nearest(&plus.all_lambda, md.lambda) - nearest(&minus.all_lambda, md.lambda)) / (2.0 * h);
         assert!(
             (fd - dlambda).norm() <= 1e-5 * dlambda.norm().max(1e-3 * md.lambda.norm()),
             "mode {i}: {dlambda:?} vs FD {fd:?}"

@@ -4,7 +4,11 @@ use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
-#[command(name = "wheelrail", version, about = "Rail corrugation from friction-induced self-excited vibration of the wheel–rail system")]
+#[command(
+    name = "wheelrail",
+    version,
+    about = "Rail corrugation from friction-induced self-excited vibration of the wheel–rail system"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,

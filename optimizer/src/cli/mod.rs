@@ -46,7 +46,9 @@ pub fn run() -> i32 {
             1
         }
         Err(_) => {
-            eprintln!("error: internal error (a bug in wheelrail); please report it with the command line used");
+            eprintln!(
+                "error: internal error (a bug in wheelrail); please report it with the command line used"
+            );
             1
         }
     }

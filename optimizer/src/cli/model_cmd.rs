@@ -7,11 +7,15 @@ use wheelrail_solver::model::{default_model_file, Model};
 /// Loads the model file (or the default) and applies the `--set` overrides, validating all.
 pub fn load_model(source: &ModelSource) -> Result<Model, CliError> {
     let mut model = match &source.model {
-        Some(path) => Model::from_file(path).map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?,
+        Some(path) => {
+            Model::from_file(path).map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?
+        }
         None => Model::default(),
     };
     for assignment in &source.set {
-        model.set_assignment(assignment).map_err(|e| CliError::Input(format!("--set {assignment}: {e}")))?;
+        model
+            .set_assignment(assignment)
+            .map_err(|e| CliError::Input(format!("--set {assignment}: {e}")))?;
     }
     Ok(model)
 }

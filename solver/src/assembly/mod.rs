@@ -100,11 +100,7 @@ pub fn build_system(params: &Parameters, progress: &dyn Fn(&str)) -> Result<Syst
     let mats: Vec<(SMatrix<f64, 24, 24>, SMatrix<f64, 8, 8>)> = reps
         .par_iter()
         .map(|(m, x)| {
-            let mat = if *m == Material::Steel {
-                steel
-            } else {
-                concrete
-            };
+            let mat = if *m == Material::Steel { steel } else { concrete };
             (hex8i_stiffness(x, &mat), hex8_mass_scalar(x, mat.density))
         })
         .collect();
@@ -119,8 +115,7 @@ pub fn build_system(params: &Parameters, progress: &dyn Fn(&str)) -> Result<Syst
     let graph = NodeGraph::new(mesh.nodes.len(), &mesh.hexes, &pairs);
     let kvals = graph.assemble_block(&mesh.hexes, &class, &ks);
     let mvals = graph.assemble_diagonal(&mesh.hexes, &class, &ms);
-    let beta = 2.0 * params.steel_damping_ratio
-        / (2.0 * std::f64::consts::PI * params.steel_damping_ref_hz);
+    let beta = 2.0 * params.steel_damping_ratio / (2.0 * std::f64::consts::PI * params.steel_damping_ref_hz);
     let cvals: Vec<f64> = kvals.par_iter().map(|v| beta * v).collect();
     let block = graph.symbolic(true);
     let stiffness_base = csc(block.clone(), kvals);

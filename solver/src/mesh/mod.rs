@@ -66,11 +66,7 @@ impl Mesh {
         let x: [[f64; 3]; 8] = std::array::from_fn(|a| self.nodes[h[a]]);
         let det = jacobian(&x, [0.0; 3]).determinant();
         if det == 0.0 || !det.is_finite() {
-            return Err(format!(
-                "degenerate element in {} at {:?}",
-                part.name(),
-                x[0]
-            ));
+            return Err(format!("degenerate element in {} at {:?}", part.name(), x[0]));
         }
         if det < 0.0 {
             h = [h[4], h[5], h[6], h[7], h[0], h[1], h[2], h[3]];

@@ -94,18 +94,13 @@ pub fn rail_profile(crown_radius: f64, r: f64) -> Section {
     let foot_cols = join(&[lin(-wf, -t, nf), web.clone(), lin(t, wf, nf)]);
     let head_cols = join(&[lin(-wh, -t, nh), web.clone(), lin(t, wh, nh)]);
     let mut s = Section::default();
-    let pts =
-        |cols: &[f64], f: &dyn Fn(f64) -> f64| cols.iter().map(|&y| [y, f(y)]).collect::<Vec<_>>();
+    let pts = |cols: &[f64], f: &dyn Fn(f64) -> f64| cols.iter().map(|&y| [y, f(y)]).collect::<Vec<_>>();
     s.block(
         &pts(&foot_cols, &|_| 0.0),
         &pts(&foot_cols, &foot_top),
         count(2.0, r),
     );
-    s.block(
-        &pts(&web, &foot_top),
-        &pts(&web, &head_bottom),
-        count(4.0, r),
-    );
+    s.block(&pts(&web, &foot_top), &pts(&web, &head_bottom), count(4.0, r));
     s.block(
         &pts(&head_cols, &head_bottom),
         &pts(&head_cols, &|y| crown(y, crown_radius)),

@@ -22,9 +22,7 @@ use crate::system::Part;
 /// Sleeper centre positions x_k (m), in order along +x.
 pub fn sleeper_positions(p: &Parameters) -> Vec<f64> {
     let mut n = (p.rail_length / p.sleeper_spacing).floor() as usize + 1;
-    while n > 1
-        && ((n - 1) as f64 / 2.0) * p.sleeper_spacing + p.sleeper_width / 2.0 > p.rail_length / 2.0
-    {
+    while n > 1 && ((n - 1) as f64 / 2.0) * p.sleeper_spacing + p.sleeper_width / 2.0 > p.rail_length / 2.0 {
         n -= 1;
     }
     (0..n)

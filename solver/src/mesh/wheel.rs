@@ -75,11 +75,7 @@ pub fn wheel_profile(p: &Parameters) -> Result<(Section, usize), String> {
         lin(a_hub + t, a_hub + hh, count(3.0, r)),
     ]);
     let at = |cols: &[f64], v: f64| cols.iter().map(|&a| [a, v]).collect::<Vec<_>>();
-    let on_tread = |cols: &[f64]| {
-        cols.iter()
-            .map(|&a| [a, tread(a, radius)])
-            .collect::<Vec<_>>()
-    };
+    let on_tread = |cols: &[f64]| cols.iter().map(|&a| [a, tread(a, radius)]).collect::<Vec<_>>();
     let mut s = Section::default();
     s.block(&at(&hub_cols, r_bore), &at(&hub_cols, r_hub), count(1.0, r));
     s.block(&at(&web_hub, r_hub), &at(&web_rim, r_rim), count(6.0, r));

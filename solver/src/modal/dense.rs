@@ -4,9 +4,7 @@
 //! $\Phi^\top M \Phi = I$. Cost $O(n^3)$.
 
 use super::{Csc, ModalError};
-use faer::linalg::triangular_solve::{
-    solve_lower_triangular_in_place, solve_upper_triangular_in_place,
-};
+use faer::linalg::triangular_solve::{solve_lower_triangular_in_place, solve_upper_triangular_in_place};
 use faer::{Mat, Par, Side};
 
 /// Dense matrix of a sparse one.

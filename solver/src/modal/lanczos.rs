@@ -94,14 +94,7 @@ fn project_out(w: &mut Mat<f64>, m: &Csc, others: &[MatRef<'_, f64>], par: Par) 
                 continue;
             }
             let mut h = Mat::<f64>::zeros(o.ncols(), w.ncols());
-            matmul(
-                h.as_mut(),
-                Accum::Replace,
-                o.transpose(),
-                mw.as_ref(),
-                1.0,
-                par,
-            );
+            matmul(h.as_mut(), Accum::Replace, o.transpose(), mw.as_ref(), 1.0, par);
             matmul(w.as_mut(), Accum::Add, *o, h.as_ref(), -1.0, par);
             if idx == 0 {
                 h_acc += &h;
@@ -169,11 +162,7 @@ fn mgs_column(w: &mut Mat<f64>, mw: &mut Mat<f64>, c: usize, mut r: Option<&mut 
     }
 }
 
-fn two_cols(
-    a: MatMut<'_, f64>,
-    i: usize,
-    c: usize,
-) -> (faer::ColRef<'_, f64>, faer::ColMut<'_, f64>) {
+fn two_cols(a: MatMut<'_, f64>, i: usize, c: usize) -> (faer::ColRef<'_, f64>, faer::ColMut<'_, f64>) {
     let (left, right) = a.split_at_col_mut(c);
     (left.into_const().col(i), right.col_mut(0))
 }

@@ -50,8 +50,8 @@ impl ShiftPencil {
                 }
             }
         }
-        let union = Csc::try_new_from_triplets(n, n, &trip)
-            .map_err(|e| ModalError::Symbolic(format!("{e:?}")))?;
+        let union =
+            Csc::try_new_from_triplets(n, n, &trip).map_err(|e| ModalError::Symbolic(format!("{e:?}")))?;
         let pattern = union
             .symbolic()
             .to_owned()
@@ -150,9 +150,8 @@ impl<'a> ShiftedFactor<'a> {
         }
         let sym = &pencil.symbolic;
         let par = pencil.par;
-        let mut mem =
-            MemBuffer::try_new(sym.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()))
-                .map_err(|_| ModalError::Symbolic("out of memory for LDLᵀ workspace".into()))?;
+        let mut mem = MemBuffer::try_new(sym.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()))
+            .map_err(|_| ModalError::Symbolic("out of memory for LDLᵀ workspace".into()))?;
         let mut values = vec![0.0; sym.len_val()];
         let mut a_val = vec![0.0; pencil.k_val.len()];
         let mut s = sigma;
@@ -215,12 +214,7 @@ impl<'a> ShiftedFactor<'a> {
         let par = self.pencil.par;
         let mut mem = MemBuffer::try_new(sym.solve_in_place_scratch::<f64>(rhs.ncols(), par))
             .map_err(|_| ModalError::Symbolic("out of memory for solve workspace".into()))?;
-        LdltRef::new(sym, &self.values).solve_in_place_with_conj(
-            Conj::No,
-            rhs,
-            par,
-            MemStack::new(&mut mem),
-        );
+        LdltRef::new(sym, &self.values).solve_in_place_with_conj(Conj::No, rhs, par, MemStack::new(&mut mem));
         Ok(())
     }
 }

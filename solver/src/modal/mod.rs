@@ -68,9 +68,7 @@ pub enum ModalError {
     DenseNoConvergence,
     /// Lanczos could not converge the required number of modes in a slice that
     /// cannot be split any further.
-    #[error(
-        "block Lanczos did not converge {expected} modes in [{lo}, {hi}] rad²/s² (found {found})"
-    )]
+    #[error("block Lanczos did not converge {expected} modes in [{lo}, {hi}] rad²/s² (found {found})")]
     NotConverged {
         /// Slice lower bound (rad²/s²).
         lo: f64,

@@ -146,13 +146,7 @@ impl Ctx<'_, '_> {
 }
 
 fn validate(k: &Csc, m: &Csc, o: &RealModeOptions<'_>) -> Result<(), ModalError> {
-    let bad = |name, value: String, allowed| {
-        Err(ModalError::InvalidOption {
-            name,
-            value,
-            allowed,
-        })
-    };
+    let bad = |name, value: String, allowed| Err(ModalError::InvalidOption { name, value, allowed });
     if k.nrows() != m.nrows() || k.ncols() != m.ncols() {
         return Err(ModalError::Dimension {
             what: "M vs K",
@@ -338,12 +332,7 @@ fn initial_slices(cx: &mut Ctx<'_, '_>, s: Slice) -> Result<VecDeque<Slice>, Mod
         let f = fa + (fb - fa) * p as f64 / pieces as f64;
         let (x, nx) = cx.inertia(f * f)?;
         if x > a && x < s.b {
-            out.push_back(Slice {
-                a,
-                na,
-                b: x,
-                nb: nx,
-            });
+            out.push_back(Slice { a, na, b: x, nb: nx });
             (a, na) = (x, nx);
         }
     }
@@ -357,12 +346,7 @@ fn initial_slices(cx: &mut Ctx<'_, '_>, s: Slice) -> Result<VecDeque<Slice>, Mod
 }
 
 /// Finds hi with at least `want` eigenvalues in $[lo, hi)$, then tightens it.
-fn bracket(
-    cx: &mut Ctx<'_, '_>,
-    lo: f64,
-    n_lo: usize,
-    want: usize,
-) -> Result<(f64, usize), ModalError> {
+fn bracket(cx: &mut Ctx<'_, '_>, lo: f64, n_lo: usize, want: usize) -> Result<(f64, usize), ModalError> {
     let n = cx.k.nrows();
     if want > n - n_lo.min(n) {
         return Err(ModalError::Bracket {

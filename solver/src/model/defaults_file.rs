@@ -20,7 +20,14 @@ pub fn default_model_file() -> String {
             Kind::Integer => format!("{}", s.default as i64),
             Kind::Real => format_real(s.default),
         };
-        out.push_str(&format!("# {} [{}]; {}\n{} = {}\n", s.doc, s.unit, s.range.describe(), s.name, value));
+        out.push_str(&format!(
+            "# {} [{}]; {}\n{} = {}\n",
+            s.doc,
+            s.unit,
+            s.range.describe(),
+            s.name,
+            value
+        ));
     }
     out
 }

@@ -24,27 +24,33 @@ pub enum ModelError {
     #[error("unknown section [{section}]: allowed sections are {allowed}")]
     UnknownSection { section: String, allowed: String },
     #[error("unknown key `{key}` in section [{section}]: allowed keys are {allowed}")]
-    UnknownKey { section: String, key: String, allowed: String },
+    UnknownKey {
+        section: String,
+        key: String,
+        allowed: String,
+    },
     #[error("unknown parameter `{name}`: known parameters are {allowed}")]
     UnknownParameter { name: String, allowed: String },
     #[error("`{key}` = {value}: expected {expected}")]
-    WrongType { key: String, value: String, expected: String },
+    WrongType {
+        key: String,
+        value: String,
+        expected: String,
+    },
     #[error("`{key}` = {value} is not allowed: expected {allowed}")]
-    OutOfRange { key: String, value: String, allowed: String },
+    OutOfRange {
+        key: String,
+        value: String,
+        allowed: String,
+    },
     #[error("{0}")]
     Inconsistent(String),
 }
 
 /// A validated set of parameters.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Model {
     pub params: Parameters,
-}
-
-impl Default for Model {
-    fn default() -> Self {
-        Model { params: Parameters::default() }
-    }
 }
 
 /// The spec of the parameter called `name`.
@@ -69,7 +75,9 @@ fn list(names: impl Iterator<Item = &'static str>) -> String {
 impl Model {
     /// Parses and validates a model file.
     pub fn from_toml_str(text: &str) -> Result<Model, ModelError> {
-        let table: toml::Table = text.parse().map_err(|e: toml::de::Error| ModelError::Syntax(e.to_string()))?;
+        let table: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| ModelError::Syntax(e.to_string()))?;
         let mut model = Model::default();
         for (section, body) in &table {
             if !section_names().contains(&section.as_str()) {

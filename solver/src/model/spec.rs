@@ -24,19 +24,44 @@ pub struct Range {
 
 impl Range {
     pub const fn closed(lo: f64, hi: f64) -> Self {
-        Range { lo, lo_open: false, hi, hi_open: false }
+        Range {
+            lo,
+            lo_open: false,
+            hi,
+            hi_open: false,
+        }
     }
     pub const fn positive() -> Self {
-        Range { lo: 0.0, lo_open: true, hi: f64::INFINITY, hi_open: true }
+        Range {
+            lo: 0.0,
+            lo_open: true,
+            hi: f64::INFINITY,
+            hi_open: true,
+        }
     }
     pub const fn non_negative() -> Self {
-        Range { lo: 0.0, lo_open: false, hi: f64::INFINITY, hi_open: true }
+        Range {
+            lo: 0.0,
+            lo_open: false,
+            hi: f64::INFINITY,
+            hi_open: true,
+        }
     }
     pub const fn right_open(lo: f64, hi: f64) -> Self {
-        Range { lo, lo_open: false, hi, hi_open: true }
+        Range {
+            lo,
+            lo_open: false,
+            hi,
+            hi_open: true,
+        }
     }
     pub const fn open(lo: f64, hi: f64) -> Self {
-        Range { lo, lo_open: true, hi, hi_open: true }
+        Range {
+            lo,
+            lo_open: true,
+            hi,
+            hi_open: true,
+        }
     }
 
     /// True when `v` is finite and inside the range.

@@ -79,9 +79,7 @@ pub fn restrict(a: &Mat<f64>, keep: &[usize]) -> Mat<f64> {
 
 /// Eigenvalues ω² (ascending) and M-orthonormal eigenvectors of K φ = ω² M φ.
 pub fn generalized_eigen(k: &Mat<f64>, m: &Mat<f64>) -> (Vec<f64>, Mat<f64>) {
-    let llt = m
-        .llt(Side::Lower)
-        .expect("mass matrix is positive definite");
+    let llt = m.llt(Side::Lower).expect("mass matrix is positive definite");
     let l = llt.L().to_owned();
     let mut a = k.clone();
     l.solve_lower_triangular_in_place(&mut a);

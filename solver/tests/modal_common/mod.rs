@@ -26,9 +26,7 @@ pub fn lattice(dims: &[usize], ground: f64, jitter: f64, seed: u64) -> (Csc, Csc
     let mut rng = Lcg(seed);
     let mut kt = Vec::new();
     let mut mt = Vec::new();
-    let stride: Vec<usize> = (0..dims.len())
-        .map(|d| dims[..d].iter().product())
-        .collect();
+    let stride: Vec<usize> = (0..dims.len()).map(|d| dims[..d].iter().product()).collect();
     for node in 0..n {
         if ground != 0.0 {
             kt.push(Triplet::new(node, node, ground));

@@ -81,8 +81,5 @@ pub fn random_system(n: usize, seed: u64) -> [Mat<f64>; 4] {
 
 /// Distance from `l` to the nearest entry of `set`, relative to |l|.
 pub fn nearest_rel(l: c64, set: &[c64]) -> f64 {
-    set.iter()
-        .map(|&s| (s - l).norm())
-        .fold(f64::INFINITY, f64::min)
-        / l.norm()
+    set.iter().map(|&s| (s - l).norm()).fold(f64::INFINITY, f64::min) / l.norm()
 }
