@@ -1,6 +1,7 @@
 //! wheelrail-solver: finite-element model of four wheels on a 60 kg/m rail, its real modes and
 //! its complex-eigenvalue (friction-induced) stability analysis.
 
+pub mod analysis;
 pub mod assembly;
 pub mod contact;
 pub mod element;

@@ -18,6 +18,56 @@ pub struct Cli {
 pub enum Command {
     /// Show or check model files.
     Model(ModelArgs),
+    /// Complex-eigenvalue stability analysis: the modes in the band, which are unstable, how
+    /// strongly, what they are and how far each projected eigenpair can be trusted.
+    Analyze(AnalyzeArgs),
+    /// Real modes K φ = ω² M φ (rigid-body modes included) with the Sturm-sequence check.
+    Modes(ModesArgs),
+    /// Export the built-in model's matrices (Matrix Market).
+    Export(ExportArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct AnalyzeArgs {
+    #[command(flatten)]
+    pub source: ModelSource,
+    /// Analyse matrices M.mtx, K.mtx, [C.mtx], Kf.mtx from DIR instead of the built-in model.
+    #[arg(long, value_name = "DIR")]
+    pub matrices: Option<PathBuf>,
+    /// Frequency band LO:HI (Hz); default from the model (20:1200).
+    #[arg(long, value_name = "LO:HI")]
+    pub band: Option<String>,
+    /// Write the results as JSON to FILE (`-` for stdout).
+    #[arg(long, value_name = "FILE|-")]
+    pub json: Option<PathBuf>,
+    /// Add dλ/dp of every mode for the track parameters, mu and wheel_load.
+    #[arg(long)]
+    pub sensitivities: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ModesArgs {
+    #[command(flatten)]
+    pub source: ModelSource,
+    #[arg(long, value_name = "DIR")]
+    pub matrices: Option<PathBuf>,
+    /// Number of lowest modes.
+    #[arg(long, value_name = "N", conflicts_with = "fmax")]
+    pub count: Option<usize>,
+    /// All modes below this frequency (Hz).
+    #[arg(long, value_name = "HZ")]
+    pub fmax: Option<f64>,
+    #[arg(long, value_name = "FILE|-")]
+    pub json: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    #[command(flatten)]
+    pub source: ModelSource,
+    /// Write M.mtx, K.mtx, C.mtx and Kf.mtx (friction per unit mu) to DIR.
+    #[arg(long, value_name = "DIR")]
+    pub mtx: Option<PathBuf>,
 }
 
 /// Where the model comes from: a model file with overrides.

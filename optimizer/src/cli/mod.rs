@@ -1,8 +1,12 @@
 //! Command-line parsing and dispatch. Exit status: 0 success, 1 failure of a computation,
 //! 2 invalid input (refused before any work).
 
+mod analyze_cmd;
 mod args;
+mod export_cmd;
 mod model_cmd;
+mod modes_cmd;
+mod output;
 
 use clap::Parser;
 
@@ -57,5 +61,8 @@ pub fn run() -> i32 {
 fn dispatch(cli: args::Cli) -> CliResult {
     match cli.command {
         args::Command::Model(a) => model_cmd::run(a),
+        args::Command::Analyze(a) => analyze_cmd::run(a),
+        args::Command::Modes(a) => modes_cmd::run(a),
+        args::Command::Export(a) => export_cmd::run(a),
     }
 }

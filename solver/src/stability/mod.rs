@@ -167,6 +167,27 @@ pub fn complex_modes(
         });
     }
     let reduced = project_system(full, basis, par)?;
+    complex_modes_projected(full, basis, reduced, band_hz, par, &mut |_, _| {})
+}
+
+/// As [`complex_modes`], with the projection `reduced` of `full` onto `basis` already at hand
+/// (e.g. from a structured projection); `on_shape(i, φ)` sees the full complex shape of each
+/// band mode i as it is computed for its residual.
+pub fn complex_modes_projected(
+    full: &QuadraticSystem<'_>,
+    basis: MatRef<'_, f64>,
+    reduced: ReducedSystem,
+    band_hz: (f64, f64),
+    par: Par,
+    on_shape: &mut dyn FnMut(usize, &[c64]),
+) -> Result<ComplexModes, StabilityError> {
+    if !(band_hz.0.is_finite() && band_hz.1 > band_hz.0) {
+        return Err(StabilityError::Invalid {
+            name: "band_hz",
+            value: format!("{band_hz:?}"),
+            allowed: "finite lo < hi",
+        });
+    }
     let kr = reduced.stiffness();
     let eig = solve_qep(reduced.m.as_ref(), reduced.c.as_ref(), kr.as_ref())?;
     let all_lambda: Vec<c64> = eig.iter().map(|e| e.lambda).collect();
@@ -187,7 +208,7 @@ pub fn complex_modes(
             .total_cmp(&b.lambda.im)
             .then(a.lambda.re.total_cmp(&b.lambda.re))
     });
-    let res = full_residuals(full, basis, &picked, par);
+    let res = full_residuals(full, basis, &picked, par, on_shape);
     let modes = picked
         .iter()
         .zip(&res)
@@ -195,7 +216,7 @@ pub fn complex_modes(
             lambda: e.lambda,
             frequency_hz: e.lambda.im.abs() / (2.0 * PI),
             effective_damping_ratio: effective_damping_ratio(e.lambda),
-            unstable: e.lambda.re > 0.0,
+            unstable: is_unstable(e.lambda),
             real: e.real,
             residual,
             condition: e.condition,
@@ -217,9 +238,10 @@ fn full_residuals(
     basis: MatRef<'_, f64>,
     eig: &[QepEigen],
     par: Par,
+    on_shape: &mut dyn FnMut(usize, &[c64]),
 ) -> Vec<f64> {
     let mut out = Vec::with_capacity(eig.len());
-    for chunk in eig.chunks(32) {
+    for (chunk_index, chunk) in eig.chunks(32).enumerate() {
         let w = chunk.len();
         let xr = Mat::from_fn(basis.ncols(), 2 * w, |i, j| {
             let x = chunk[j / 2].x[i];
@@ -244,6 +266,10 @@ fn full_residuals(
         };
         let (mp, cp, kp, fp) = (apply(full.m), apply(full.c), apply(full.k), apply(full.kf));
         for (j, e) in chunk.iter().enumerate() {
+            let shape: Vec<c64> = (0..phi.nrows())
+                .map(|i| c64::new(phi[(i, 2 * j)], phi[(i, 2 * j + 1)]))
+                .collect();
+            on_shape(chunk_index * 32 + j, &shape);
             let l = e.lambda;
             let l2 = l * l;
             let (mut r2, mut nm, mut nc, mut nk) = (0.0, 0.0, 0.0, 0.0);
@@ -268,4 +294,13 @@ fn full_residuals(
         }
     }
     out
+}
+
+/// Relative size of Re λ, against |λ|, below which a mode counts as neutral rather than
+/// unstable: round-off of the dense eigen-solve leaves |Re λ| ≈ 1e-15 |λ| on undamped modes.
+pub const NEUTRAL_TOLERANCE: f64 = 1e-9;
+
+/// Re λ > [`NEUTRAL_TOLERANCE`] · |λ|: the mode grows (ζ < −2·1e-9).
+pub fn is_unstable(lambda: c64) -> bool {
+    lambda.re > NEUTRAL_TOLERANCE * lambda.norm()
 }

@@ -1,0 +1,91 @@
+//! `wheelrail analyze`: complex modes in the band, their stability, labels and residuals.
+
+use super::args::AnalyzeArgs;
+use super::model_cmd::load_model;
+use super::output::{progress_printer, write_json};
+use super::{CliError, CliResult};
+use wheelrail_solver::analysis::sensitivity::SENSITIVITY_PARAMETERS;
+use wheelrail_solver::analysis::{analyze_matrices, analyze_model, AnalysisOptions, AnalysisReport};
+use wheelrail_solver::model::Model;
+use wheelrail_solver::mtx::read_matrices;
+
+/// Applies `--band LO:HI` to the model.
+pub fn apply_band(model: &mut Model, band: Option<&str>) -> Result<(), CliError> {
+    let Some(band) = band else { return Ok(()) };
+    let parts: Vec<&str> = band.split(':').collect();
+    let parsed: Vec<f64> = parts.iter().filter_map(|s| s.trim().parse().ok()).collect();
+    if parts.len() != 2 || parsed.len() != 2 {
+        return Err(CliError::Input(format!(
+            "--band {band}: expected LO:HI in Hz, e.g. 20:1200"
+        )));
+    }
+    model
+        .set("band_lo_hz", parsed[0])
+        .map_err(|e| CliError::Input(format!("--band {band}: {e}")))?;
+    model
+        .set("band_hi_hz", parsed[1])
+        .map_err(|e| CliError::Input(format!("--band {band}: {e}")))?;
+    if model.params.basis_hz < parsed[1] {
+        model.set("basis_hz", 2.0 * parsed[1]).map_err(CliError::input)?;
+    }
+    model
+        .check_consistency()
+        .map_err(|e| CliError::Input(format!("--band {band}: {e}")))
+}
+
+pub fn run(args: AnalyzeArgs) -> CliResult {
+    let mut model = load_model(&args.source)?;
+    apply_band(&mut model, args.band.as_deref())?;
+    let sensitivities = if args.sensitivities {
+        SENSITIVITY_PARAMETERS.iter().map(|s| s.to_string()).collect()
+    } else {
+        Vec::new()
+    };
+    let progress = progress_printer();
+    let opts = AnalysisOptions {
+        sensitivities,
+        progress: &progress,
+    };
+    let report = match &args.matrices {
+        Some(dir) => {
+            let user = read_matrices(dir).map_err(CliError::input)?;
+            analyze_matrices(&user, &model, &opts).map_err(CliError::failure)?
+        }
+        None => analyze_model(&model, &opts).map_err(CliError::failure)?.report,
+    };
+    print_table(&report);
+    if let Some(path) = &args.json {
+        write_json(path, &report)?;
+    }
+    Ok(())
+}
+
+/// Prints the modes in the band and a summary.
+pub fn print_table(r: &AnalysisReport) {
+    println!(
+        "{:>10} {:>13} {:>13} {:>11} {:>8}  {:<24} {:>9}",
+        "f [Hz]", "Re λ [1/s]", "Im λ [rad/s]", "ζ", "unstable", "label", "residual"
+    );
+    for m in &r.modes {
+        println!(
+            "{:>10.2} {:>13.4e} {:>13.4e} {:>11.3e} {:>8}  {:<24} {:>9.2e}",
+            m.frequency_hz,
+            m.real,
+            m.imag,
+            m.effective_damping_ratio,
+            if m.unstable { "YES" } else { "" },
+            m.label,
+            m.residual
+        );
+    }
+    println!(
+        "\n{} DOF; basis: {} real modes (Sturm count {}, max residual {:.1e}) + {} static vectors; band {}–{} Hz",
+        r.dofs, r.basis.real_modes, r.basis.sturm_count, r.basis.max_real_residual, r.basis.static_vectors, r.band_hz[0], r.band_hz[1]
+    );
+    println!(
+        "{} modes in the band, {} unstable; minimum effective damping ratio {:.4e}",
+        r.modes.len(),
+        r.unstable_count,
+        r.min_effective_damping_ratio
+    );
+}

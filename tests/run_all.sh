@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Runs every test of the workspace: the Rust unit and integration tests, the release-mode
+# slow suites (paper-scale model, convergence), and the Python tests through fmpy in a
+# virtual environment created here (.venv). Usage: tests/run_all.sh [--quick]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+quick=${1:-}
+
+echo "== cargo fmt / clippy"
+cargo fmt --all -- --check
+cargo clippy --workspace --all-targets -- -D warnings
+
+echo "== Rust tests (debug)"
+cargo test --workspace
+
+if [ "$quick" != "--quick" ]; then
+  echo "== slow suites (release)"
+  cargo test --release --workspace -- --ignored --test-threads=1
+fi
+
+if [ -x tests/python/run.sh ]; then
+  echo "== Python tests (fmpy)"
+  tests/python/run.sh
+fi
+echo "== all tests passed"
