@@ -49,3 +49,26 @@ fn structured_projection_equals_generic_projection() {
     close(&proj.damping_base, &project(&system.damping.base, basis.as_ref(), Par::Seq).unwrap(), "Rayleigh");
     close(&proj.friction, &project(&system.friction, basis.as_ref(), Par::Seq).unwrap(), "friction");
 }
+
+/// The rail deflection of the FE track against the beam on an elastic foundation with the
+/// discrete supports smeared: k = (K_RV ⊕ K_SV)/spacing, β = (k/4EI)^{1/4}, w = Pβ/(2k). The
+/// discrete support and the other wheels make the FE value differ by some per cent.
+#[test]
+fn rail_deflection_matches_beam_on_elastic_foundation() {
+    use wheelrail_solver::analysis::deflection::rail_deflection_mm;
+    let mut model = Model::default();
+    model.set("mesh_refinement", 0.4).unwrap();
+    let system = build_system(&model.params, &|_| {}).unwrap();
+    let p = &model.params;
+    let w_fe = rail_deflection_mm(&system, p).unwrap();
+    let series = 1.0 / (1.0 / p.K_RV + 1.0 / p.K_SV);
+    let k = series / p.sleeper_spacing;
+    let ei = p.E * wheelrail_solver::model::rail60::RAIL_I_VERTICAL;
+    let beta = (k / (4.0 * ei)).powf(0.25);
+    let w_beam = p.wheel_load * beta / (2.0 * k) * 1e3;
+    assert!((w_fe - w_beam).abs() / w_beam < 0.15, "FE {w_fe:.3} mm, beam {w_beam:.3} mm");
+    // Stiffer fasteners deflect less.
+    let mut stiff = model.clone();
+    stiff.set("K_RV", 2.0 * p.K_RV).unwrap();
+    assert!(rail_deflection_mm(&system, &stiff.params).unwrap() < w_fe);
+}

@@ -4,6 +4,7 @@
 
 pub mod basis;
 pub mod coefficients;
+pub mod deflection;
 pub mod labels;
 pub mod projector;
 pub mod report;
