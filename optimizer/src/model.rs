@@ -8,6 +8,11 @@
 
 use num_complex::Complex64;
 
+/// Relative tolerance of the stability test: a mode counts as unstable when
+/// Re λ > `STABILITY_TOL`·|λ|, so that round-off on an undamped mode (Re λ ≈ 1e-16·|λ|) is not
+/// reported as an instability.
+pub const STABILITY_TOL: f64 = 1e-9;
+
 /// A parameter point: `(name, value)` overrides of the model's defaults, SI units.
 pub type Point = [(String, f64)];
 
@@ -80,6 +85,11 @@ impl Mode {
         })
     }
 
+    /// Re λ > [`STABILITY_TOL`]·|λ|.
+    pub fn is_unstable(&self) -> bool {
+        self.lambda.re > STABILITY_TOL * self.lambda.norm()
+    }
+
     /// d Re λ / dp_j.
     pub fn growth_gradient(&self) -> Option<Vec<f64>> {
         self.gradient
@@ -118,9 +128,17 @@ impl Evaluation {
         })
     }
 
-    /// Number of modes with Re λ > 0.
+    /// Number of unstable modes (Re λ > [`STABILITY_TOL`]·|λ|).
     pub fn unstable_count(&self) -> usize {
-        self.modes.iter().filter(|m| m.lambda.re > 0.0).count()
+        self.modes.iter().filter(|m| m.is_unstable()).count()
+    }
+
+    /// max_k (Re λ_k − [`STABILITY_TOL`]·|λ_k|): positive exactly when a mode is unstable.
+    pub fn stability_margin(&self) -> f64 {
+        self.modes
+            .iter()
+            .map(|m| m.lambda.re - STABILITY_TOL * m.lambda.norm())
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 }
 

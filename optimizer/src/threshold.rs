@@ -95,7 +95,7 @@ fn sample(
     let wrt = if grad { vec![param.to_string()] } else { vec![] };
     let eval = model.evaluate(&with_value(base, param, p), &wrt)?;
     let worst = eval.most_unstable();
-    let h = eval.max_growth();
+    let h = eval.stability_margin();
     let dh = worst
         .and_then(|k| eval.modes[k].growth_gradient())
         .and_then(|g| g.first().copied())

@@ -38,8 +38,6 @@ pub struct Subproblem<'a> {
 #[derive(Debug, Clone)]
 pub struct Step {
     pub d: Vec<f64>,
-    pub t: f64,
-    pub v: f64,
     /// Model value t + ρv + ½dᵀBd.
     pub model: f64,
     /// Multipliers of the mode pieces (sum to one at a solution) and of the constraints.
@@ -138,8 +136,6 @@ pub fn solve(sp: &Subproblem) -> Result<Step, QpError> {
     Ok(Step {
         model: t + sp.penalty * v + quad,
         d,
-        t,
-        v,
         piece_duals: sol.z[..np].to_vec(),
         constraint_duals: sol.z[np..np + sp.constraints.len()].to_vec(),
     })

@@ -105,11 +105,18 @@ pub const FRICTION_TOY_NOMINAL: [(&str, f64); 5] = [
 /// force μ·k_c·(z_r − z_w) acts laterally on the wheel and, opposite, on the rail. Parameters
 /// `mu`, `K_RV`, `K_RL`, `C_RV`, `C_RL` (defaults [`FRICTION_TOY_NOMINAL`]).
 pub fn friction_toy() -> DenseToy {
+    friction_toy_with_angle(CONTACT_ANGLE)
+}
+
+/// The friction toy with another contact angle α (rad); with α = 0 the vertical and lateral
+/// systems are uncoupled at μ = 0 (their modes cross exactly) and friction couples them one way
+/// only (no instability).
+pub fn friction_toy_with_angle(alpha: f64) -> DenseToy {
     let n = 6;
     let mut t = DenseToy::new(n);
     t.mass = vec![60.0, 60.0, 30.0, 30.0, 150.0, 150.0];
     t.dof_labels = FRICTION_TOY_DOFS.iter().map(|s| s.to_string()).collect();
-    let (kc, kl, alpha) = (4.0e8, 2.0e8, CONTACT_ANGLE);
+    let (kc, kl) = (4.0e8, 2.0e8);
     let (kwv, kwl) = (6.0e8, 3.5e8);
     let (ksv, ksl) = (8.9e7, 5.0e7);
     let (csv, csl) = (8.98e4, 4.0e4);
