@@ -7,14 +7,16 @@
 //! the match is ambiguous or the one-sided differences disagree by more than `asymmetry_tol`
 //! (the signature of a coalescence, where λ is not differentiable).
 
-use crate::model::{mac, value_at, with_value, Evaluation, Mode, ModelEvalError, Point, StabilityModel};
+use crate::model::{
+    mac, value_at, with_value, Evaluation, Mode, ModelEvalError, Point, StabilityModel,
+};
 use num_complex::Complex64;
 
 /// Wraps a model and gives it central-difference sensitivities.
 #[derive(Debug)]
 pub struct FiniteDifferenceModel<M> {
     pub inner: M,
-    /// Relative step. Default 1e-5.
+    /// Relative step. Default 1e-4.
     pub rel_step: f64,
     /// Smallest MAC of a match, and the margin it needs over the second best. Defaults 0.8, 0.2.
     pub mac_min: f64,
@@ -27,7 +29,7 @@ impl<M: StabilityModel> FiniteDifferenceModel<M> {
     pub fn new(inner: M) -> Self {
         FiniteDifferenceModel {
             inner,
-            rel_step: 1e-5,
+            rel_step: 1e-4,
             mac_min: 0.8,
             mac_margin: 0.2,
             asymmetry_tol: 0.5,
@@ -72,7 +74,8 @@ impl<M: StabilityModel> StabilityModel for FiniteDifferenceModel<M> {
         if wrt.is_empty() {
             return Ok(base);
         }
-        let mut grads: Vec<Vec<Option<Complex64>>> = vec![Vec::with_capacity(wrt.len()); base.modes.len()];
+        let mut grads: Vec<Vec<Option<Complex64>>> =
+            vec![Vec::with_capacity(wrt.len()); base.modes.len()];
         for name in wrt {
             let v = value_at(&self.inner, point, name)?;
             let h = self.rel_step * v.abs().max(1.0);
@@ -84,7 +87,8 @@ impl<M: StabilityModel> StabilityModel for FiniteDifferenceModel<M> {
                         let (dp, dm) = ((lp - m.lambda) / h, (m.lambda - lm) / h);
                         let scale = dp.norm().max(dm.norm());
                         let tiny = 1e-9 * m.lambda.norm() / h;
-                        ((dp - dm).norm() <= self.asymmetry_tol * scale + tiny).then(|| (lp - lm) / (2.0 * h))
+                        ((dp - dm).norm() <= self.asymmetry_tol * scale + tiny)
+                            .then(|| (lp - lm) / (2.0 * h))
                     }
                     _ => None,
                 };

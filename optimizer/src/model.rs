@@ -107,7 +107,10 @@ pub struct Evaluation {
 impl Evaluation {
     /// Smallest ζ over the modes (+∞ without modes).
     pub fn min_zeta(&self) -> f64 {
-        self.modes.iter().map(Mode::zeta).fold(f64::INFINITY, f64::min)
+        self.modes
+            .iter()
+            .map(Mode::zeta)
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Largest Re λ over the modes (−∞ without modes).
@@ -120,12 +123,8 @@ impl Evaluation {
 
     /// Index of the mode with the largest Re λ.
     pub fn most_unstable(&self) -> Option<usize> {
-        (0..self.modes.len()).max_by(|&a, &b| {
-            self.modes[a]
-                .lambda
-                .re
-                .total_cmp(&self.modes[b].lambda.re)
-        })
+        (0..self.modes.len())
+            .max_by(|&a, &b| self.modes[a].lambda.re.total_cmp(&self.modes[b].lambda.re))
     }
 
     /// Number of unstable modes (Re λ > [`STABILITY_TOL`]·|λ|).

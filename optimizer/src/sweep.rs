@@ -149,7 +149,12 @@ pub fn sweep(
         .iter()
         .map(|v| with_value(base, &axis.name, *v))
         .collect();
-    let evals = evaluate_all(model, &points, &format!("sweep {}", axis.name), opts.progress)?;
+    let evals = evaluate_all(
+        model,
+        &points,
+        &format!("sweep {}", axis.name),
+        opts.progress,
+    )?;
     let tracks = track_modes(&evals, opts.mac_min);
     let n_tracks = tracks.iter().map(Vec::len).max().unwrap_or(0);
     let mut track_labels = vec![String::new(); n_tracks];
@@ -284,15 +289,17 @@ pub fn stability_map(
     let points: Vec<_> = v1
         .iter()
         .flat_map(|a| {
-            v2.iter().map(move |b| {
-                with_value(&with_value(base, &axis1.name, *a), &axis2.name, *b)
-            })
+            v2.iter()
+                .map(move |b| with_value(&with_value(base, &axis1.name, *a), &axis2.name, *b))
         })
         .collect();
     let what = format!("map {} × {}", axis1.name, axis2.name);
     let evals = evaluate_all(model, &points, &what, opts.progress)?;
     let rows = |f: &dyn Fn(&Evaluation) -> f64| -> Vec<Vec<f64>> {
-        evals.chunks(v2.len()).map(|c| c.iter().map(f).collect()).collect()
+        evals
+            .chunks(v2.len())
+            .map(|c| c.iter().map(f).collect())
+            .collect()
     };
     let min_zeta = rows(&|e| e.min_zeta());
     let unstable_count = evals

@@ -92,7 +92,11 @@ fn sample(
     p: f64,
     grad: bool,
 ) -> Result<Sample, ModelEvalError> {
-    let wrt = if grad { vec![param.to_string()] } else { vec![] };
+    let wrt = if grad {
+        vec![param.to_string()]
+    } else {
+        vec![]
+    };
     let eval = model.evaluate(&with_value(base, param, p), &wrt)?;
     let worst = eval.most_unstable();
     let h = eval.stability_margin();
@@ -144,7 +148,10 @@ pub fn find_threshold(
     let mut prev = sample(model, base, param, from, false)?;
     let unstable_at_from = prev.eval.unstable_count();
     let mut bracket = None;
-    for p in scan_points(from, to, opts.scan_steps, opts.log).into_iter().skip(1) {
+    for p in scan_points(from, to, opts.scan_steps, opts.log)
+        .into_iter()
+        .skip(1)
+    {
         let s = sample(model, base, param, p, false)?;
         if prev.h <= 0.0 && s.h > 0.0 {
             bracket = Some((prev.clone(), s));
@@ -163,7 +170,10 @@ pub fn find_threshold(
     };
     let (stable, unstable) = refine(model, base, param, stable, unstable, opts)?;
     let (p_star, crossing) = unstable;
-    let mode = crossing.eval.most_unstable().map(|k| &crossing.eval.modes[k]);
+    let mode = crossing
+        .eval
+        .most_unstable()
+        .map(|k| &crossing.eval.modes[k]);
     let (below, above) = if stable.p < crossing.p {
         (stable.eval.unstable_count(), crossing.eval.unstable_count())
     } else {

@@ -3,8 +3,8 @@
 
 use wheelrail::fd::FiniteDifferenceModel;
 use wheelrail::optimize::{
-    grid_search, minimize_nelder_mead, minimize_sqp, Constraint, DesignVariable, NelderMeadOptions, ObjectiveKind,
-    Problem, Scenario, SqpOptions,
+    grid_search, minimize_nelder_mead, minimize_sqp, Constraint, DesignVariable, NelderMeadOptions,
+    ObjectiveKind, Problem, Scenario, SqpOptions,
 };
 use wheelrail::toys::friction_toy;
 use wheelrail::StabilityModel;
@@ -21,7 +21,9 @@ fn two_variable_problem(kind: ObjectiveKind) -> Problem {
         design: vec![var("K_RV", 5.0e7), var("K_RL", 2.5e7)],
         scenarios: [0.3, 0.4, 0.5, 0.6]
             .iter()
-            .map(|mu| Scenario { overrides: vec![("mu".into(), *mu)] })
+            .map(|mu| Scenario {
+                overrides: vec![("mu".into(), *mu)],
+            })
             .collect(),
         objective: kind,
         limits: Default::default(),
@@ -44,7 +46,10 @@ fn sqp_matches_fine_grid_with_far_fewer_evaluations() {
         grid.evaluations, grid.optimum.objective, sqp.evaluations, sqp.optimum.objective, sqp.iterations,
         sqp.stop_reason, nm.evaluations, nm.optimum.objective
     );
-    eprintln!("sqp optimum {:?}, grid optimum {:?}", sqp.optimum.parameters, grid.optimum.parameters);
+    eprintln!(
+        "sqp optimum {:?}, grid optimum {:?}",
+        sqp.optimum.parameters, grid.optimum.parameters
+    );
     assert!(sqp.optimum.objective <= grid.optimum.objective + 1e-3);
     assert!(sqp.optimum.objective < sqp.initial.objective);
     assert!(5 * sqp.evaluations <= grid.evaluations);
@@ -68,21 +73,27 @@ fn sqp_growth_rate_objective() {
         grid.evaluations, grid.optimum.objective, sqp.evaluations, sqp.optimum.objective
     );
     // growth rates are in 1/s: allow 1e-3 relative to the scale of the objective
-    assert!(sqp.optimum.objective <= grid.optimum.objective + 1e-3 * grid.optimum.objective.abs().max(1.0));
+    assert!(
+        sqp.optimum.objective
+            <= grid.optimum.objective + 1e-3 * grid.optimum.objective.abs().max(1.0)
+    );
     assert!(monotone(&sqp.history));
 }
 
-/// A stand-in for the static rail deflection: w = F/(k_eff), k_eff = K_RV K_SV/(K_RV + K_SV) per
-/// sleeper, in mm for F = 75 kN shared by 3 sleepers. Limited to at most `max_mm`.
-fn deflection(max_mm: f64) -> Constraint {
+/// A stand-in for the static rail deflection: w = F/k_eff in mm, k_eff = K_RV K_SV/(K_RV + K_SV)
+/// per sleeper and F = 75 kN shared by 3 sleepers, limited to [0.5, 2.0] mm.
+fn deflection() -> Constraint {
     let (f, ksv) = (75.0e3 / 3.0, 8.9e7);
-    Constraint::new("rail_deflection_mm", None, Some(max_mm), move |x: &[f64]| {
-        let k = x[0];
-        let keff = k * ksv / (k + ksv);
-        let w = 1e3 * f / keff;
-        // dw/dk = −1e3 f ksv² / (k ksv)² ... = −1e3 f / k²
-        (w, vec![-1e3 * f / (k * k), 0.0])
-    })
+    Constraint::new(
+        "rail_deflection_mm",
+        Some(0.5),
+        Some(2.0),
+        move |x: &[f64]| {
+            let k = x[0];
+            let w = 1e3 * f * (k + ksv) / (k * ksv);
+            (w, vec![-1e3 * f / (k * k), 0.0])
+        },
+    )
 }
 
 #[test]
@@ -90,21 +101,25 @@ fn constraint_is_respected() {
     let model = friction_toy();
     let problem = two_variable_problem(ObjectiveKind::DampingRatio);
     let free = minimize_sqp(&model, &problem, &[], &SqpOptions::default()).unwrap();
-    // a deflection limit that the unconstrained optimum violates (it wants stiff fasteners)
-    let w_free = deflection(0.0).value.as_ref()(&free.optimum_values(&problem)).0;
-    let limit = 0.5 * (w_free + deflection(0.0).value.as_ref()(&[1.0e7, 0.0]).0);
-    let limit = limit.max(w_free * 1.3);
-    let cons = [deflection(limit)];
+    let w_free = (deflection().value)(&free.optimum_values(&problem)).0;
+    // the unconstrained optimum wants stiff fasteners: too stiff a track
+    assert!(w_free < 0.5, "{w_free}");
+    let cons = [deflection()];
     let sqp = minimize_sqp(&model, &problem, &cons, &SqpOptions::default()).unwrap();
     let grid = grid_search(&model, &problem, &cons, 61, 10.0).unwrap();
     let w = sqp.optimum.constraints["rail_deflection_mm"];
     eprintln!(
-        "constrained: limit {limit:.4} mm, free optimum {w_free:.4} mm; sqp w = {w:.6}, objective {:.6} ({} evals); grid {:.6} ({} evals)",
-        sqp.optimum.objective, sqp.evaluations, grid.optimum.objective, grid.evaluations
+        "constrained: free optimum {w_free:.4} mm; sqp w = {w:.6} mm, objective {:.6} ({} evals, {} iterations); grid {:.6} ({} evals, w = {:.4})",
+        sqp.optimum.objective, sqp.evaluations, sqp.iterations, grid.optimum.objective, grid.evaluations,
+        grid.optimum.constraints["rail_deflection_mm"]
     );
-    assert!(w <= limit * (1.0 + 1e-6), "deflection {w} above {limit}");
+    assert!(
+        (0.5 * (1.0 - 1e-6)..=2.0).contains(&w),
+        "deflection {w} outside [0.5, 2]"
+    );
     assert!(sqp.converged, "{}", sqp.stop_reason);
     assert!(sqp.optimum.objective <= grid.optimum.objective + 1e-3);
+    assert!(sqp.optimum.objective > free.optimum.objective - 1e-9);
     assert!(monotone(&sqp.history), "{:?}", sqp.history);
 }
 
@@ -116,7 +131,10 @@ fn finite_difference_model_optimizes_like_the_analytic_one() {
     let black_box = minimize_sqp(&fd, &problem, &[], &SqpOptions::default()).unwrap();
     eprintln!(
         "finite differences: {} evals {:.6}; analytic {} evals {:.6}",
-        black_box.evaluations, black_box.optimum.objective, analytic.evaluations, analytic.optimum.objective
+        black_box.evaluations,
+        black_box.optimum.objective,
+        analytic.evaluations,
+        analytic.optimum.objective
     );
     assert!((black_box.optimum.objective - analytic.optimum.objective).abs() < 1e-3);
     assert_eq!(black_box.evaluations, fd.evaluations());
@@ -126,11 +144,28 @@ fn finite_difference_model_optimizes_like_the_analytic_one() {
 fn result_json_has_the_documented_keys() {
     let model = friction_toy();
     let problem = two_variable_problem(ObjectiveKind::DampingRatio);
-    let r = minimize_sqp(&model, &problem, &[], &SqpOptions { max_iter: 3, ..SqpOptions::default() }).unwrap();
+    let r = minimize_sqp(
+        &model,
+        &problem,
+        &[],
+        &SqpOptions {
+            max_iter: 3,
+            ..SqpOptions::default()
+        },
+    )
+    .unwrap();
     let v: serde_json::Value = serde_json::from_str(&r.to_json()).unwrap();
     for key in [
-        "objective_kind", "bounds", "scenarios", "initial", "optimum", "evaluations", "iterations", "converged",
-        "history", "full_model_check",
+        "objective_kind",
+        "bounds",
+        "scenarios",
+        "initial",
+        "optimum",
+        "evaluations",
+        "iterations",
+        "converged",
+        "history",
+        "full_model_check",
     ] {
         assert!(v.get(key).is_some(), "missing {key}");
     }

@@ -75,16 +75,26 @@ pub fn minimize_nelder_mead(
         let (best, worst) = (merit(&simplex[0]), merit(&simplex[n]));
         let size = simplex[1..]
             .iter()
-            .map(|p| p.z.iter().zip(&simplex[0].z).fold(0.0f64, |a, (x, y)| a.max((x - y).abs())))
+            .map(|p| {
+                p.z.iter()
+                    .zip(&simplex[0].z)
+                    .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()))
+            })
             .fold(0.0, f64::max);
         if worst - best <= opts.f_tol * (1.0 + best.abs()) && size <= opts.x_tol {
             stop = "simplex converged";
             converged = true;
             break;
         }
-        let centroid: Vec<f64> = (0..n).map(|i| simplex[..n].iter().map(|p| p.z[i]).sum::<f64>() / n as f64).collect();
+        let centroid: Vec<f64> = (0..n)
+            .map(|i| simplex[..n].iter().map(|p| p.z[i]).sum::<f64>() / n as f64)
+            .collect();
         let along = |t: f64| -> Vec<f64> {
-            centroid.iter().zip(&simplex[n].z).map(|(c, w)| (c + t * (w - c)).clamp(0.0, 1.0)).collect()
+            centroid
+                .iter()
+                .zip(&simplex[n].z)
+                .map(|(c, w)| (c + t * (w - c)).clamp(0.0, 1.0))
+                .collect()
         };
         let r = eval(&along(-1.0))?;
         points += 1;
@@ -97,7 +107,11 @@ pub fn minimize_nelder_mead(
         } else if fr < second {
             simplex[n] = r;
         } else {
-            let c = if fr < worst { eval(&along(-0.5))? } else { eval(&along(0.5))? };
+            let c = if fr < worst {
+                eval(&along(-0.5))?
+            } else {
+                eval(&along(0.5))?
+            };
             points += 1;
             if merit(&c) < fr.min(worst) {
                 simplex[n] = c;
@@ -147,7 +161,14 @@ pub fn grid_search(
     let m = per_axis.max(2);
     let total = m.pow(n as u32);
     let x0: Vec<f64> = problem.design.iter().map(|d| d.initial).collect();
-    let initial = evaluate_point(model, problem, constraints, &problem.to_unit(&x0), false, 0.0)?;
+    let initial = evaluate_point(
+        model,
+        problem,
+        constraints,
+        &problem.to_unit(&x0),
+        false,
+        0.0,
+    )?;
     let evals: Vec<PointEval> = (0..total)
         .into_par_iter()
         .map(|mut k| {

@@ -47,7 +47,11 @@ impl Constraint {
     }
 
     fn scale(&self) -> f64 {
-        let s = self.lower.unwrap_or(0.0).abs().max(self.upper.unwrap_or(0.0).abs());
+        let s = self
+            .lower
+            .unwrap_or(0.0)
+            .abs()
+            .max(self.upper.unwrap_or(0.0).abs());
         if s > 0.0 {
             s
         } else {
@@ -102,7 +106,8 @@ impl PointEval {
 
     /// Index of the worst piece.
     pub fn worst(&self) -> Option<usize> {
-        (0..self.pieces.len()).max_by(|&a, &b| self.pieces[a].value.total_cmp(&self.pieces[b].value))
+        (0..self.pieces.len())
+            .max_by(|&a, &b| self.pieces[a].value.total_cmp(&self.pieces[b].value))
     }
 }
 
@@ -120,7 +125,12 @@ pub fn evaluate_point(
     let x = problem.from_unit(z);
     let names = problem.design_names();
     let wrt: &[String] = if grad { &names } else { &[] };
-    let dxdz: Vec<f64> = problem.design.iter().zip(&x).map(|(d, x)| d.dx_dz(*x)).collect();
+    let dxdz: Vec<f64> = problem
+        .design
+        .iter()
+        .zip(&x)
+        .map(|(d, x)| d.dx_dz(*x))
+        .collect();
     let per: Vec<Vec<Piece>> = (0..problem.scenarios.len())
         .into_par_iter()
         .map(|s| scenario_pieces(model, problem, s, &x, wrt, &dxdz))
@@ -138,7 +148,10 @@ pub fn evaluate_point(
                 .fold(f64::NEG_INFINITY, f64::max)
         })
         .collect();
-    let objective = per_scenario.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let objective = per_scenario
+        .iter()
+        .copied()
+        .fold(f64::NEG_INFINITY, f64::max);
     let mut lin = Vec::new();
     let mut constraint_values = Vec::new();
     for c in constraints {
@@ -179,8 +192,7 @@ fn scenario_pieces(
     dxdz: &[f64],
 ) -> Result<Vec<Piece>, ModelEvalError> {
     let e = model.evaluate(&problem.point(s, x), wrt)?;
-    Ok(e
-        .modes
+    Ok(e.modes
         .into_iter()
         .map(|m| {
             let (value, g) = match problem.objective {
@@ -212,7 +224,10 @@ pub fn scenario_worst(
 ) -> Result<f64, ModelEvalError> {
     let x = problem.from_unit(z);
     let pieces = scenario_pieces(model, problem, s, &x, &[], &[])?;
-    Ok(pieces.iter().map(|p| p.value).fold(f64::NEG_INFINITY, f64::max))
+    Ok(pieces
+        .iter()
+        .map(|p| p.value)
+        .fold(f64::NEG_INFINITY, f64::max))
 }
 
 fn fill_flagged(
@@ -222,7 +237,11 @@ fn fill_flagged(
     h: f64,
     pieces: &mut [Piece],
 ) -> Result<(), ModelEvalError> {
-    let mut flagged: Vec<usize> = pieces.iter().filter(|p| p.grad.is_none()).map(|p| p.scenario).collect();
+    let mut flagged: Vec<usize> = pieces
+        .iter()
+        .filter(|p| p.grad.is_none())
+        .map(|p| p.scenario)
+        .collect();
     flagged.dedup();
     for s in flagged {
         let g = (0..z.len())
@@ -236,7 +255,10 @@ fn fill_flagged(
                 Ok((fp - fm) / (zp[i] - zm[i]))
             })
             .collect::<Result<Vec<f64>, ModelEvalError>>()?;
-        for p in pieces.iter_mut().filter(|p| p.scenario == s && p.grad.is_none()) {
+        for p in pieces
+            .iter_mut()
+            .filter(|p| p.scenario == s && p.grad.is_none())
+        {
             p.grad = Some(g.clone());
         }
     }

@@ -115,7 +115,10 @@ pub fn solve(sp: &Subproblem) -> Result<Step, QpError> {
         .map_err(|e| QpError::Setup(format!("{e:?}")))?;
     solver.solve();
     let sol = &solver.solution;
-    if !matches!(sol.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+    if !matches!(
+        sol.status,
+        SolverStatus::Solved | SolverStatus::AlmostSolved
+    ) {
         return Err(QpError::Status(format!("{:?}", sol.status)));
     }
     let d: Vec<f64> = sol.x[..n]

@@ -46,7 +46,11 @@ impl PointReport {
             }
         });
         PointReport {
-            parameters: problem.design_names().into_iter().zip(p.x.iter().copied()).collect(),
+            parameters: problem
+                .design_names()
+                .into_iter()
+                .zip(p.x.iter().copied())
+                .collect(),
             objective: p.objective,
             scenario_objectives: p.per_scenario.clone(),
             constraints: p.constraint_values.iter().cloned().collect(),
@@ -104,8 +108,16 @@ impl ResultBuilder<'_> {
         OptimizationResult {
             method: self.method.into(),
             objective_kind: p.objective,
-            bounds: p.design.iter().map(|d| (d.name.clone(), [d.lower, d.upper])).collect(),
-            scenarios: p.scenarios.iter().map(|s| s.overrides.iter().cloned().collect()).collect(),
+            bounds: p
+                .design
+                .iter()
+                .map(|d| (d.name.clone(), [d.lower, d.upper]))
+                .collect(),
+            scenarios: p
+                .scenarios
+                .iter()
+                .map(|s| s.overrides.iter().cloned().collect())
+                .collect(),
             initial: PointReport::new(p, self.initial),
             optimum: PointReport::new(p, self.optimum),
             evaluations: self.evaluations,
@@ -121,7 +133,11 @@ impl ResultBuilder<'_> {
 impl OptimizationResult {
     /// Optimum design values in the order of the problem's design variables.
     pub fn optimum_values(&self, problem: &Problem) -> Vec<f64> {
-        problem.design.iter().map(|d| self.optimum.parameters[&d.name]).collect()
+        problem
+            .design
+            .iter()
+            .map(|d| self.optimum.parameters[&d.name])
+            .collect()
     }
 
     /// The result as pretty JSON.

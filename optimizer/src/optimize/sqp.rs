@@ -156,13 +156,22 @@ pub fn minimize_sqp(
             converged = true;
             break;
         }
-        let z_new: Vec<f64> = cur.z.iter().zip(&step.d).map(|(z, d)| (z + d).clamp(0.0, 1.0)).collect();
+        let z_new: Vec<f64> = cur
+            .z
+            .iter()
+            .zip(&step.d)
+            .map(|(z, d)| (z + d).clamp(0.0, 1.0))
+            .collect();
         let trial = evaluate_point(model, problem, constraints, &z_new, true, opts.fd_step)?;
         let ratio = (phi - trial.merit(opts.penalty)) / pred;
         let dn = norm_inf(&step.d);
         if ratio >= opts.eta {
             if opts.bfgs {
-                let w: Vec<(usize, f64)> = active.iter().copied().zip(step.piece_duals[..n_active].iter().copied()).collect();
+                let w: Vec<(usize, f64)> = active
+                    .iter()
+                    .copied()
+                    .zip(step.piece_duals[..n_active].iter().copied())
+                    .collect();
                 bfgs_update(&mut b, &cur, &trial, &w, &step.constraint_duals, &step.d);
             }
             if ratio > 0.75 && dn >= 0.8 * radius {
@@ -200,12 +209,24 @@ pub fn minimize_sqp(
 
 /// Cutting planes from a rejected trial z + d_T, moved to the current point: offset
 /// f_T − F − g_Tᵀd_T, kept only when they do not exceed the current worst case at d = 0.
-fn add_trial_cuts(bundle: &mut Vec<Cut>, cur: &PointEval, trial: &PointEval, d: &[f64], radius: f64, tau: f64) {
+fn add_trial_cuts(
+    bundle: &mut Vec<Cut>,
+    cur: &PointEval,
+    trial: &PointEval,
+    d: &[f64],
+    radius: f64,
+    tau: f64,
+) {
     let (_, cuts) = active_cuts(trial, radius, tau);
     for c in cuts {
-        let offset = c.offset + trial.objective - cur.objective - c.grad.iter().zip(d).map(|(g, d)| g * d).sum::<f64>();
+        let offset = c.offset + trial.objective
+            - cur.objective
+            - c.grad.iter().zip(d).map(|(g, d)| g * d).sum::<f64>();
         if offset <= 0.0 {
-            bundle.push(Cut { offset, grad: c.grad });
+            bundle.push(Cut {
+                offset,
+                grad: c.grad,
+            });
         }
     }
 }
@@ -232,12 +253,22 @@ fn matching<'a>(p: &Piece, trial: &'a PointEval) -> Option<&'a Piece> {
 }
 
 /// Damped BFGS (Powell) update of B with s = d and y = ∇L(trial) − ∇L(cur).
-fn bfgs_update(b: &mut [f64], cur: &PointEval, trial: &PointEval, w: &[(usize, f64)], mu: &[f64], d: &[f64]) {
+fn bfgs_update(
+    b: &mut [f64],
+    cur: &PointEval,
+    trial: &PointEval,
+    w: &[(usize, f64)],
+    mu: &[f64],
+    d: &[f64],
+) {
     let n = d.len();
     let mut y = vec![0.0; n];
     for &(k, wk) in w.iter().filter(|(_, wk)| *wk > 1e-8) {
         let p = &cur.pieces[k];
-        let (Some(g0), Some(g1)) = (p.grad.as_ref(), matching(p, trial).and_then(|q| q.grad.as_ref())) else {
+        let (Some(g0), Some(g1)) = (
+            p.grad.as_ref(),
+            matching(p, trial).and_then(|q| q.grad.as_ref()),
+        ) else {
             return;
         };
         for i in 0..n {
@@ -251,7 +282,9 @@ fn bfgs_update(b: &mut [f64], cur: &PointEval, trial: &PointEval, w: &[(usize, f
             }
         }
     }
-    let bs: Vec<f64> = (0..n).map(|i| (0..n).map(|j| b[i * n + j] * d[j]).sum()).collect();
+    let bs: Vec<f64> = (0..n)
+        .map(|i| (0..n).map(|j| b[i * n + j] * d[j]).sum())
+        .collect();
     let sbs: f64 = d.iter().zip(&bs).map(|(a, b)| a * b).sum();
     let mut sy: f64 = d.iter().zip(&y).map(|(a, b)| a * b).sum();
     if sbs <= 0.0 {

@@ -88,15 +88,28 @@ impl DenseToy {
 
     /// Eigenvalues (Im > 0) and top halves of the right eigenvectors of the linearization of
     /// (M, C, K), or of (M, Cᵀ, Kᵀ) when `transpose`.
-    fn modes(&self, c: &Mat<f64>, k: &Mat<f64>, transpose: bool) -> Result<Vec<(Complex64, Vec<Complex64>)>, ModelEvalError> {
+    fn modes(
+        &self,
+        c: &Mat<f64>,
+        k: &Mat<f64>,
+        transpose: bool,
+    ) -> Result<Vec<(Complex64, Vec<Complex64>)>, ModelEvalError> {
         let n = self.n();
+        // Scaled time (λ = ω₀ s) balances the linearization: residuals drop by orders of magnitude.
+        let w0 = ((0..n).map(|i| k[(i, i)].abs() / self.mass[i]).sum::<f64>() / n as f64)
+            .sqrt()
+            .max(1e-300);
         let a = Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| {
             if i < n {
                 f64::from(u8::from(j == i + n))
             } else {
                 let r = i - n;
-                let (kk, cc) = if transpose { (k[(j % n, r)], c[(j % n, r)]) } else { (k[(r, j % n)], c[(r, j % n)]) };
-                -(if j < n { kk } else { cc }) / self.mass[r]
+                let (kk, cc) = if transpose {
+                    (k[(j % n, r)], c[(j % n, r)])
+                } else {
+                    (k[(r, j % n)], c[(r, j % n)])
+                };
+                -(if j < n { kk / (w0 * w0) } else { cc / w0 }) / self.mass[r]
             }
         });
         let evd = a
@@ -106,7 +119,7 @@ impl DenseToy {
         let u = evd.U();
         Ok((0..2 * n)
             .filter(|&i| s[i].im > 1e-9 * s[i].norm())
-            .map(|i| (s[i], (0..n).map(|r| u[(r, i)]).collect()))
+            .map(|i| (s[i] * w0, (0..n).map(|r| u[(r, i)]).collect()))
             .collect())
     }
 }
@@ -136,11 +149,18 @@ impl StabilityModel for DenseToy {
     fn evaluate(&self, point: &Point, wrt: &[String]) -> Result<Evaluation, ModelEvalError> {
         self.counter.fetch_add(1, Ordering::Relaxed);
         let p = self.values(point)?;
-        let wrt_idx: Vec<usize> = wrt.iter().map(|n| self.index(n)).collect::<Result<_, _>>()?;
+        let wrt_idx: Vec<usize> = wrt
+            .iter()
+            .map(|n| self.index(n))
+            .collect::<Result<_, _>>()?;
         let c = self.assemble(&self.c0, &self.c_terms, &p);
         let k = self.assemble(&self.k0, &self.k_terms, &p);
         let right = self.modes(&c, &k, false)?;
-        let left = if wrt.is_empty() { vec![] } else { self.modes(&c, &k, true)? };
+        let left = if wrt.is_empty() {
+            vec![]
+        } else {
+            self.modes(&c, &k, true)?
+        };
         let band = |l: &Complex64| {
             let f = l.im / (2.0 * std::f64::consts::PI);
             f >= self.band_hz.0 && f <= self.band_hz.1
@@ -159,7 +179,9 @@ impl StabilityModel for DenseToy {
                     .min_by(|a, b| (a.0 - lam).norm().total_cmp(&(b.0 - lam).norm()))
                     .map(|(_, w)| self.sensitivity(*lam, w, x, &c, &wrt_idx))
             };
-            let dominant = (0..x.len()).max_by(|&a, &b| x[a].norm().total_cmp(&x[b].norm())).unwrap_or(0);
+            let dominant = (0..x.len())
+                .max_by(|&a, &b| x[a].norm().total_cmp(&x[b].norm()))
+                .unwrap_or(0);
             let norm = x.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt();
             modes.push(Mode {
                 lambda: *lam,
@@ -178,7 +200,14 @@ impl StabilityModel for DenseToy {
 }
 
 impl DenseToy {
-    fn sensitivity(&self, lam: Complex64, w: &[Complex64], x: &[Complex64], c: &Mat<f64>, wrt: &[usize]) -> Vec<Complex64> {
+    fn sensitivity(
+        &self,
+        lam: Complex64,
+        w: &[Complex64],
+        x: &[Complex64],
+        c: &Mat<f64>,
+        wrt: &[usize],
+    ) -> Vec<Complex64> {
         let n = self.n();
         let mut denom = bilinear(w, c, x);
         for i in 0..n {

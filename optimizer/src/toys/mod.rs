@@ -51,8 +51,10 @@ impl Hoffmann {
             [[self.k11, self.k12], [self.k12, self.k22 + self.k3]][i][j]
         });
         let mu = t.parameter("mu", 0.0);
-        t.k_terms
-            .push((mu, Mat::from_fn(2, 2, |i, j| if (i, j) == (0, 1) { -self.k3 } else { 0.0 })));
+        t.k_terms.push((
+            mu,
+            Mat::from_fn(2, 2, |i, j| if (i, j) == (0, 1) { -self.k3 } else { 0.0 }),
+        ));
         let c1 = t.parameter("c1", self.c1);
         let c2 = t.parameter("c2", self.c2);
         t.c_terms.push((c1, unit(2, 0, 0)));
