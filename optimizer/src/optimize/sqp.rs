@@ -28,7 +28,8 @@ pub struct SqpOptions {
     pub radius0: f64,
     pub radius_min: f64,
     pub radius_max: f64,
-    /// Relative tolerance on the predicted reduction. Default 1e-8.
+    /// Tolerance on the predicted reduction, relative to 1 + |φ|. Default 1e-5: for the damping
+    /// objective that is 1e-5 in ζ, well below the reduced model's accuracy (5e-4).
     pub pred_tol: f64,
     /// Extra margin τ (objective units) of the near-active set. Default 1e-3.
     pub active_abs: f64,
@@ -52,7 +53,7 @@ impl Default for SqpOptions {
             radius0: 0.1,
             radius_min: 1e-5,
             radius_max: 0.5,
-            pred_tol: 1e-8,
+            pred_tol: 1e-5,
             active_abs: 1e-3,
             penalty: 10.0,
             eta: 0.05,
@@ -253,6 +254,8 @@ fn matching<'a>(p: &Piece, trial: &'a PointEval) -> Option<&'a Piece> {
 }
 
 /// Damped BFGS (Powell) update of B with s = d and y = ∇L(trial) − ∇L(cur).
+// Index loops mirror the formulas on these n × n (n ≤ 10) arrays.
+#[allow(clippy::needless_range_loop)]
 fn bfgs_update(
     b: &mut [f64],
     cur: &PointEval,
