@@ -4,16 +4,13 @@
 //! `cargo run -p wheelrail --release --example compare_methods [grid points per axis]`
 
 use wheelrail::optimize::{
-    grid_search, minimize_nelder_mead, minimize_sqp, NelderMeadOptions, OptimizationResult,
-    Problem, SqpOptions,
+    grid_search, minimize_nelder_mead, minimize_sqp, NelderMeadOptions, OptimizationResult, Problem,
+    SqpOptions,
 };
 use wheelrail::toys::friction_toy;
 
 fn main() {
-    let per_axis: usize = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(9);
+    let per_axis: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(9);
     let mut problem = Problem::default_fastener();
     // the toy always slides: drop the `sliding` override it does not know
     for s in &mut problem.scenarios {
@@ -44,8 +41,7 @@ fn main() {
     if std::env::var("SHOW_HISTORY").is_ok() {
         eprintln!("{:?}", sqp.history);
     }
-    let nm = minimize_nelder_mead(&model, &problem, &[], &NelderMeadOptions::default())
-        .expect("nelder-mead");
+    let nm = minimize_nelder_mead(&model, &problem, &[], &NelderMeadOptions::default()).expect("nelder-mead");
     row(&nm);
     let grid = grid_search(&model, &problem, &[], per_axis, 10.0).expect("grid");
     row(&grid);

@@ -7,9 +7,7 @@
 //! the match is ambiguous or the one-sided differences disagree by more than `asymmetry_tol`
 //! (the signature of a coalescence, where λ is not differentiable).
 
-use crate::model::{
-    mac, value_at, with_value, Evaluation, Mode, ModelEvalError, Point, StabilityModel,
-};
+use crate::model::{mac, value_at, with_value, Evaluation, Mode, ModelEvalError, Point, StabilityModel};
 use num_complex::Complex64;
 
 /// Wraps a model and gives it central-difference sensitivities.
@@ -74,8 +72,7 @@ impl<M: StabilityModel> StabilityModel for FiniteDifferenceModel<M> {
         if wrt.is_empty() {
             return Ok(base);
         }
-        let mut grads: Vec<Vec<Option<Complex64>>> =
-            vec![Vec::with_capacity(wrt.len()); base.modes.len()];
+        let mut grads: Vec<Vec<Option<Complex64>>> = vec![Vec::with_capacity(wrt.len()); base.modes.len()];
         for name in wrt {
             let v = value_at(&self.inner, point, name)?;
             let h = self.rel_step * v.abs().max(1.0);
@@ -87,8 +84,7 @@ impl<M: StabilityModel> StabilityModel for FiniteDifferenceModel<M> {
                         let (dp, dm) = ((lp - m.lambda) / h, (m.lambda - lm) / h);
                         let scale = dp.norm().max(dm.norm());
                         let tiny = 1e-9 * m.lambda.norm() / h;
-                        ((dp - dm).norm() <= self.asymmetry_tol * scale + tiny)
-                            .then(|| (lp - lm) / (2.0 * h))
+                        ((dp - dm).norm() <= self.asymmetry_tol * scale + tiny).then(|| (lp - lm) / (2.0 * h))
                     }
                     _ => None,
                 };

@@ -92,9 +92,7 @@ impl Mode {
 
     /// d Re λ / dp_j.
     pub fn growth_gradient(&self) -> Option<Vec<f64>> {
-        self.gradient
-            .as_ref()
-            .map(|g| g.iter().map(|d| d.re).collect())
+        self.gradient.as_ref().map(|g| g.iter().map(|d| d.re).collect())
     }
 }
 
@@ -107,10 +105,7 @@ pub struct Evaluation {
 impl Evaluation {
     /// Smallest ζ over the modes (+∞ without modes).
     pub fn min_zeta(&self) -> f64 {
-        self.modes
-            .iter()
-            .map(Mode::zeta)
-            .fold(f64::INFINITY, f64::min)
+        self.modes.iter().map(Mode::zeta).fold(f64::INFINITY, f64::min)
     }
 
     /// Largest Re λ over the modes (−∞ without modes).
@@ -123,8 +118,7 @@ impl Evaluation {
 
     /// Index of the mode with the largest Re λ.
     pub fn most_unstable(&self) -> Option<usize> {
-        (0..self.modes.len())
-            .max_by(|&a, &b| self.modes[a].lambda.re.total_cmp(&self.modes[b].lambda.re))
+        (0..self.modes.len()).max_by(|&a, &b| self.modes[a].lambda.re.total_cmp(&self.modes[b].lambda.re))
     }
 
     /// Number of unstable modes (Re λ > [`STABILITY_TOL`]·|λ|).
@@ -159,11 +153,7 @@ pub trait StabilityModel: Sync {
 }
 
 /// Value of `name` at `point`, or the model's default.
-pub fn value_at(
-    model: &dyn StabilityModel,
-    point: &Point,
-    name: &str,
-) -> Result<f64, ModelEvalError> {
+pub fn value_at(model: &dyn StabilityModel, point: &Point, name: &str) -> Result<f64, ModelEvalError> {
     point
         .iter()
         .rev()

@@ -145,16 +145,8 @@ pub fn sweep(
     opts: &SweepOptions,
 ) -> Result<Sweep, ModelEvalError> {
     let values = axis.values();
-    let points: Vec<_> = values
-        .iter()
-        .map(|v| with_value(base, &axis.name, *v))
-        .collect();
-    let evals = evaluate_all(
-        model,
-        &points,
-        &format!("sweep {}", axis.name),
-        opts.progress,
-    )?;
+    let points: Vec<_> = values.iter().map(|v| with_value(base, &axis.name, *v)).collect();
+    let evals = evaluate_all(model, &points, &format!("sweep {}", axis.name), opts.progress)?;
     let tracks = track_modes(&evals, opts.mac_min);
     let n_tracks = tracks.iter().map(Vec::len).max().unwrap_or(0);
     let mut track_labels = vec![String::new(); n_tracks];
@@ -266,11 +258,7 @@ impl StabilityMap {
         );
         for (i, a) in self.values1.iter().enumerate() {
             for (j, b) in self.values2.iter().enumerate() {
-                let _ = writeln!(
-                    s,
-                    "{a},{b},{},{}",
-                    self.min_zeta[i][j], self.unstable_count[i][j]
-                );
+                let _ = writeln!(s, "{a},{b},{},{}", self.min_zeta[i][j], self.unstable_count[i][j]);
             }
         }
         s

@@ -92,11 +92,7 @@ fn sample(
     p: f64,
     grad: bool,
 ) -> Result<Sample, ModelEvalError> {
-    let wrt = if grad {
-        vec![param.to_string()]
-    } else {
-        vec![]
-    };
+    let wrt = if grad { vec![param.to_string()] } else { vec![] };
     let eval = model.evaluate(&with_value(base, param, p), &wrt)?;
     let worst = eval.most_unstable();
     let h = eval.stability_margin();
@@ -170,10 +166,7 @@ pub fn find_threshold(
     };
     let (stable, unstable) = refine(model, base, param, stable, unstable, opts)?;
     let (p_star, crossing) = unstable;
-    let mode = crossing
-        .eval
-        .most_unstable()
-        .map(|k| &crossing.eval.modes[k]);
+    let mode = crossing.eval.most_unstable().map(|k| &crossing.eval.modes[k]);
     let (below, above) = if stable.p < crossing.p {
         (stable.eval.unstable_count(), crossing.eval.unstable_count())
     } else {

@@ -45,19 +45,13 @@ fn coalescence_is_flagged_not_returned_as_a_huge_number() {
     // finite differences straddle the coalescence: one-sided differences disagree
     let fd = FiniteDifferenceModel::new(h.model());
     let numeric = fd.evaluate(&point, &wrt).unwrap();
-    assert!(
-        numeric.modes.iter().all(|m| m.gradient.is_none()),
-        "{numeric:?}"
-    );
+    assert!(numeric.modes.iter().all(|m| m.gradient.is_none()), "{numeric:?}");
     // away from it both give finite, agreeing derivatives
     let point = [("mu".to_string(), 0.5 * mu_c)];
     let a = h.model().evaluate(&point, &wrt).unwrap();
     let n = fd.evaluate(&point, &wrt).unwrap();
     for (x, y) in a.modes.iter().zip(&n.modes) {
-        let (gx, gy) = (
-            x.gradient.as_ref().unwrap()[0],
-            y.gradient.as_ref().unwrap()[0],
-        );
+        let (gx, gy) = (x.gradient.as_ref().unwrap()[0], y.gradient.as_ref().unwrap()[0]);
         assert!((gx - gy).norm() <= 1e-4 * gx.norm(), "{gx} vs {gy}");
     }
 }

@@ -73,10 +73,7 @@ fn sqp_growth_rate_objective() {
         grid.evaluations, grid.optimum.objective, sqp.evaluations, sqp.optimum.objective
     );
     // growth rates are in 1/s: allow 1e-3 relative to the scale of the objective
-    assert!(
-        sqp.optimum.objective
-            <= grid.optimum.objective + 1e-3 * grid.optimum.objective.abs().max(1.0)
-    );
+    assert!(sqp.optimum.objective <= grid.optimum.objective + 1e-3 * grid.optimum.objective.abs().max(1.0));
     assert!(monotone(&sqp.history));
 }
 
@@ -84,16 +81,11 @@ fn sqp_growth_rate_objective() {
 /// per sleeper and F = 75 kN shared by 3 sleepers, limited to [0.5, 2.0] mm.
 fn deflection() -> Constraint {
     let (f, ksv) = (75.0e3 / 3.0, 8.9e7);
-    Constraint::new(
-        "rail_deflection_mm",
-        Some(0.5),
-        Some(2.0),
-        move |x: &[f64]| {
-            let k = x[0];
-            let w = 1e3 * f * (k + ksv) / (k * ksv);
-            (w, vec![-1e3 * f / (k * k), 0.0])
-        },
-    )
+    Constraint::new("rail_deflection_mm", Some(0.5), Some(2.0), move |x: &[f64]| {
+        let k = x[0];
+        let w = 1e3 * f * (k + ksv) / (k * ksv);
+        (w, vec![-1e3 * f / (k * k), 0.0])
+    })
 }
 
 #[test]
@@ -131,10 +123,7 @@ fn finite_difference_model_optimizes_like_the_analytic_one() {
     let black_box = minimize_sqp(&fd, &problem, &[], &SqpOptions::default()).unwrap();
     eprintln!(
         "finite differences: {} evals {:.6}; analytic {} evals {:.6}",
-        black_box.evaluations,
-        black_box.optimum.objective,
-        analytic.evaluations,
-        analytic.optimum.objective
+        black_box.evaluations, black_box.optimum.objective, analytic.evaluations, analytic.optimum.objective
     );
     assert!((black_box.optimum.objective - analytic.optimum.objective).abs() < 1e-3);
     assert_eq!(black_box.evaluations, fd.evaluations());

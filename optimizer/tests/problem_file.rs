@@ -32,8 +32,7 @@ fn err(text: &str) -> String {
     Problem::from_toml(text).unwrap_err().to_string()
 }
 
-const MINIMAL: &str =
-    "[design]\nnames = [\"K_RV\"]\nbounds = [[1e7, 5e8]]\n[[scenario]]\nmu = 0.4\n";
+const MINIMAL: &str = "[design]\nnames = [\"K_RV\"]\nbounds = [[1e7, 5e8]]\n[[scenario]]\nmu = 0.4\n";
 
 #[test]
 fn minimal_file_uses_defaults() {
@@ -47,26 +46,17 @@ fn minimal_file_uses_defaults() {
 #[test]
 fn bad_files_name_key_value_and_allowed() {
     let e = err(&MINIMAL.replace("[design]", "[design]\nstep = 3"));
-    assert!(
-        e.contains("unknown field `step`") && e.contains("names"),
-        "{e}"
-    );
+    assert!(e.contains("unknown field `step`") && e.contains("names"), "{e}");
     let e = err(&format!("{MINIMAL}[objective]\nkind = \"loss\"\n"));
     assert!(
         e.contains("\"loss\"") && e.contains("damping_ratio, growth_rate"),
         "{e}"
     );
     let e = err(&MINIMAL.replace("[[1e7, 5e8]]", "[[5e8, 1e7]]"));
-    assert!(
-        e.contains("`K_RV`") && e.contains("[500000000, 10000000]"),
-        "{e}"
-    );
+    assert!(e.contains("`K_RV`") && e.contains("[500000000, 10000000]"), "{e}");
     let e = err(&MINIMAL.replace("bounds = [[1e7, 5e8]]", "bounds = [[0.0, 5e8]]\nlog = true"));
     assert!(e.contains("log scaling needs lower > 0"), "{e}");
-    let e = err(&MINIMAL.replace(
-        "bounds = [[1e7, 5e8]]",
-        "bounds = [[1e7, 5e8]]\ninitial = [1e9]",
-    ));
+    let e = err(&MINIMAL.replace("bounds = [[1e7, 5e8]]", "bounds = [[1e7, 5e8]]\ninitial = [1e9]"));
     assert!(e.contains("initial value of `K_RV` = 1000000000"), "{e}");
     let e = err(&MINIMAL.replace("bounds = [[1e7, 5e8]]", "bounds = [[1e7, 5e8], [1, 2]]"));
     assert!(e.contains("`bounds` has 2 entries, `names` has 1"), "{e}");
@@ -80,10 +70,7 @@ fn bad_files_name_key_value_and_allowed() {
     let e = err(&format!(
         "{MINIMAL}[constraints]\nrail_deflection_mm = [2.0, 0.5]\n"
     ));
-    assert!(
-        e.contains("rail_deflection_mm") && e.contains("[2, 0.5]"),
-        "{e}"
-    );
+    assert!(e.contains("rail_deflection_mm") && e.contains("[2, 0.5]"), "{e}");
     let e = err(&format!("{MINIMAL}[constraints]\nrail_sag = [0.5, 2.0]\n"));
     assert!(
         e.contains("unknown field `rail_sag`") && e.contains("rail_deflection_mm"),

@@ -34,20 +34,13 @@ fn tracking_follows_modes_through_a_crossing() {
     // Per track, the share of vertical motion (DOFs 0, 2, 4) at every step.
     let vertical_share = |step: usize, mode: usize| {
         let v = evals[step].modes[mode].vector.as_ref().unwrap();
-        [0, 2, 4].iter().map(|&i| v[i].norm_sqr()).sum::<f64>()
-            / v.iter().map(|x| x.norm_sqr()).sum::<f64>()
+        [0, 2, 4].iter().map(|&i| v[i].norm_sqr()).sum::<f64>() / v.iter().map(|x| x.norm_sqr()).sum::<f64>()
     };
     let n_tracks = tracks[0].len();
     let mut crossings = 0;
     for k in 0..n_tracks {
         let shares: Vec<f64> = (0..values.len())
-            .filter_map(|s| {
-                tracks[s]
-                    .get(k)
-                    .copied()
-                    .flatten()
-                    .map(|m| vertical_share(s, m))
-            })
+            .filter_map(|s| tracks[s].get(k).copied().flatten().map(|m| vertical_share(s, m)))
             .collect();
         let first_vertical = shares[0] > 0.5;
         // a tracked mode keeps its character
@@ -82,10 +75,7 @@ fn tracking_follows_modes_through_a_crossing() {
     );
     // the sweep's table agrees with the tracking
     assert_eq!(s.track_labels.len(), n_tracks);
-    assert!(s
-        .rows
-        .iter()
-        .all(|r| r.unstable_count == 0 && r.min_zeta > 0.0));
+    assert!(s.rows.iter().all(|r| r.unstable_count == 0 && r.min_zeta > 0.0));
 }
 
 #[test]

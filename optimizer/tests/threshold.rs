@@ -51,15 +51,7 @@ fn threshold_other_parameters_and_directions() {
             c2: c,
             ..Hoffmann::default()
         };
-        let t = find_threshold(
-            &h.model(),
-            &[],
-            "mu",
-            0.0,
-            3.0,
-            &ThresholdOptions::default(),
-        )
-        .unwrap();
+        let t = find_threshold(&h.model(), &[], "mu", 0.0, 3.0, &ThresholdOptions::default()).unwrap();
         assert!((t.threshold - h.threshold()).abs() <= 1e-4 * h.threshold());
     }
     // Scanning downwards: the softest safe fastener of the friction toy at μ = 0.6.

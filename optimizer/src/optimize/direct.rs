@@ -161,14 +161,7 @@ pub fn grid_search(
     let m = per_axis.max(2);
     let total = m.pow(n as u32);
     let x0: Vec<f64> = problem.design.iter().map(|d| d.initial).collect();
-    let initial = evaluate_point(
-        model,
-        problem,
-        constraints,
-        &problem.to_unit(&x0),
-        false,
-        0.0,
-    )?;
+    let initial = evaluate_point(model, problem, constraints, &problem.to_unit(&x0), false, 0.0)?;
     let evals: Vec<PointEval> = (0..total)
         .into_par_iter()
         .map(|mut k| {

@@ -16,9 +16,7 @@ mod sqp;
 
 pub use direct::{grid_search, minimize_nelder_mead, NelderMeadOptions};
 pub use objective::{evaluate_point, Constraint, LinConstraint, Piece, PointEval};
-pub use problem::{
-    ConstraintLimits, DesignVariable, ObjectiveKind, Problem, Scenario, NOMINAL_FASTENER,
-};
+pub use problem::{ConstraintLimits, DesignVariable, ObjectiveKind, Problem, Scenario, NOMINAL_FASTENER};
 pub use problem_file::{ProblemError, DEFAULT_PROBLEM_TOML};
 pub use result::{FullModelCheck, OptimizationResult, PointReport, WorstMode};
 pub use sqp::{minimize_sqp, OptimizeError, SqpOptions};

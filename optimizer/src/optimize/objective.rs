@@ -106,8 +106,7 @@ impl PointEval {
 
     /// Index of the worst piece.
     pub fn worst(&self) -> Option<usize> {
-        (0..self.pieces.len())
-            .max_by(|&a, &b| self.pieces[a].value.total_cmp(&self.pieces[b].value))
+        (0..self.pieces.len()).max_by(|&a, &b| self.pieces[a].value.total_cmp(&self.pieces[b].value))
     }
 }
 
@@ -125,12 +124,7 @@ pub fn evaluate_point(
     let x = problem.from_unit(z);
     let names = problem.design_names();
     let wrt: &[String] = if grad { &names } else { &[] };
-    let dxdz: Vec<f64> = problem
-        .design
-        .iter()
-        .zip(&x)
-        .map(|(d, x)| d.dx_dz(*x))
-        .collect();
+    let dxdz: Vec<f64> = problem.design.iter().zip(&x).map(|(d, x)| d.dx_dz(*x)).collect();
     let per: Vec<Vec<Piece>> = (0..problem.scenarios.len())
         .into_par_iter()
         .map(|s| scenario_pieces(model, problem, s, &x, wrt, &dxdz))
@@ -148,10 +142,7 @@ pub fn evaluate_point(
                 .fold(f64::NEG_INFINITY, f64::max)
         })
         .collect();
-    let objective = per_scenario
-        .iter()
-        .copied()
-        .fold(f64::NEG_INFINITY, f64::max);
+    let objective = per_scenario.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let mut lin = Vec::new();
     let mut constraint_values = Vec::new();
     for c in constraints {
@@ -224,10 +215,7 @@ pub fn scenario_worst(
 ) -> Result<f64, ModelEvalError> {
     let x = problem.from_unit(z);
     let pieces = scenario_pieces(model, problem, s, &x, &[], &[])?;
-    Ok(pieces
-        .iter()
-        .map(|p| p.value)
-        .fold(f64::NEG_INFINITY, f64::max))
+    Ok(pieces.iter().map(|p| p.value).fold(f64::NEG_INFINITY, f64::max))
 }
 
 fn fill_flagged(
@@ -255,10 +243,7 @@ fn fill_flagged(
                 Ok((fp - fm) / (zp[i] - zm[i]))
             })
             .collect::<Result<Vec<f64>, ModelEvalError>>()?;
-        for p in pieces
-            .iter_mut()
-            .filter(|p| p.scenario == s && p.grad.is_none())
-        {
+        for p in pieces.iter_mut().filter(|p| p.scenario == s && p.grad.is_none()) {
             p.grad = Some(g.clone());
         }
     }

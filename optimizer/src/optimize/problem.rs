@@ -150,20 +150,12 @@ impl Problem {
 
     /// Physical design values of unit variables.
     pub fn from_unit(&self, z: &[f64]) -> Vec<f64> {
-        self.design
-            .iter()
-            .zip(z)
-            .map(|(d, z)| d.from_unit(*z))
-            .collect()
+        self.design.iter().zip(z).map(|(d, z)| d.from_unit(*z)).collect()
     }
 
     /// Unit variables of physical design values.
     pub fn to_unit(&self, x: &[f64]) -> Vec<f64> {
-        self.design
-            .iter()
-            .zip(x)
-            .map(|(d, x)| d.to_unit(*x))
-            .collect()
+        self.design.iter().zip(x).map(|(d, x)| d.to_unit(*x)).collect()
     }
 
     /// Model point of scenario `s` at design `x`.

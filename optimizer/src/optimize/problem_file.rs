@@ -61,9 +61,7 @@ pub enum ProblemError {
         upper: f64,
         reason: &'static str,
     },
-    #[error(
-        "design: initial value of `{name}` = {value} is outside its bounds [{lower}, {upper}]"
-    )]
+    #[error("design: initial value of `{name}` = {value} is outside its bounds [{lower}, {upper}]")]
     Initial {
         name: String,
         value: f64,
@@ -71,10 +69,7 @@ pub enum ProblemError {
         upper: f64,
     },
     #[error("objective: kind = \"{value}\" is not allowed; allowed: {allowed}")]
-    ObjectiveKind {
-        value: String,
-        allowed: &'static str,
-    },
+    ObjectiveKind { value: String, allowed: &'static str },
     #[error("scenario {index}: `{key}` = {value} must be a number or a boolean")]
     ScenarioValue {
         index: usize,
@@ -136,8 +131,7 @@ struct RawObjective {
 impl Problem {
     /// Parses and validates a problem file.
     pub fn from_toml(text: &str) -> Result<Problem, ProblemError> {
-        let raw: RawProblem =
-            toml::from_str(text).map_err(|e| ProblemError::Syntax(e.to_string()))?;
+        let raw: RawProblem = toml::from_str(text).map_err(|e| ProblemError::Syntax(e.to_string()))?;
         let n = raw.design.names.len();
         let check_len = |key, found| {
             if found == n {

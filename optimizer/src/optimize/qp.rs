@@ -9,9 +9,7 @@
 //! cannot be met inside the trust region.
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
-};
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
 
 /// A linear piece `offset + gradᵀd`.
 #[derive(Debug, Clone)]
@@ -111,14 +109,11 @@ pub fn solve(sp: &Subproblem) -> Result<Step, QpError> {
         .build()
         .map_err(|e| QpError::Setup(format!("{e:?}")))?;
     let cones = [NonnegativeConeT(m)];
-    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings)
-        .map_err(|e| QpError::Setup(format!("{e:?}")))?;
+    let mut solver =
+        DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| QpError::Setup(format!("{e:?}")))?;
     solver.solve();
     let sol = &solver.solution;
-    if !matches!(
-        sol.status,
-        SolverStatus::Solved | SolverStatus::AlmostSolved
-    ) {
+    if !matches!(sol.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
         return Err(QpError::Status(format!("{:?}", sol.status)));
     }
     let d: Vec<f64> = sol.x[..n]

@@ -224,10 +224,7 @@ fn add_trial_cuts(
             - cur.objective
             - c.grad.iter().zip(d).map(|(g, d)| g * d).sum::<f64>();
         if offset <= 0.0 {
-            bundle.push(Cut {
-                offset,
-                grad: c.grad,
-            });
+            bundle.push(Cut { offset, grad: c.grad });
         }
     }
 }
@@ -256,22 +253,12 @@ fn matching<'a>(p: &Piece, trial: &'a PointEval) -> Option<&'a Piece> {
 /// Damped BFGS (Powell) update of B with s = d and y = ∇L(trial) − ∇L(cur).
 // Index loops mirror the formulas on these n × n (n ≤ 10) arrays.
 #[allow(clippy::needless_range_loop)]
-fn bfgs_update(
-    b: &mut [f64],
-    cur: &PointEval,
-    trial: &PointEval,
-    w: &[(usize, f64)],
-    mu: &[f64],
-    d: &[f64],
-) {
+fn bfgs_update(b: &mut [f64], cur: &PointEval, trial: &PointEval, w: &[(usize, f64)], mu: &[f64], d: &[f64]) {
     let n = d.len();
     let mut y = vec![0.0; n];
     for &(k, wk) in w.iter().filter(|(_, wk)| *wk > 1e-8) {
         let p = &cur.pieces[k];
-        let (Some(g0), Some(g1)) = (
-            p.grad.as_ref(),
-            matching(p, trial).and_then(|q| q.grad.as_ref()),
-        ) else {
+        let (Some(g0), Some(g1)) = (p.grad.as_ref(), matching(p, trial).and_then(|q| q.grad.as_ref())) else {
             return;
         };
         for i in 0..n {

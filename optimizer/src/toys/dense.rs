@@ -149,10 +149,7 @@ impl StabilityModel for DenseToy {
     fn evaluate(&self, point: &Point, wrt: &[String]) -> Result<Evaluation, ModelEvalError> {
         self.counter.fetch_add(1, Ordering::Relaxed);
         let p = self.values(point)?;
-        let wrt_idx: Vec<usize> = wrt
-            .iter()
-            .map(|n| self.index(n))
-            .collect::<Result<_, _>>()?;
+        let wrt_idx: Vec<usize> = wrt.iter().map(|n| self.index(n)).collect::<Result<_, _>>()?;
         let c = self.assemble(&self.c0, &self.c_terms, &p);
         let k = self.assemble(&self.k0, &self.k_terms, &p);
         let right = self.modes(&c, &k, false)?;
