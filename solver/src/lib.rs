@@ -3,4 +3,5 @@
 
 pub mod contact;
 pub mod model;
+pub mod reduced;
 pub mod system;

@@ -1,0 +1,177 @@
+//! Small dense kernels for the reduced model, all single-threaded (`Par::Seq`): the reduced model
+//! runs inside an FMU, which must not start a global thread pool in its host process.
+
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatRef, Par};
+use num_complex::Complex64;
+
+/// `a · b`.
+pub fn mul(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
+    let mut c = Mat::zeros(a.nrows(), b.ncols());
+    matmul(c.as_mut(), Accum::Replace, a, b, 1.0, Par::Seq);
+    c
+}
+
+/// `aᵀ · b`.
+pub fn mul_tn(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
+    mul(a.transpose(), b)
+}
+
+/// `y += alpha · x` (same shapes).
+pub fn axpy(y: &mut Mat<f64>, alpha: f64, x: &Mat<f64>) {
+    for j in 0..y.ncols() {
+        for i in 0..y.nrows() {
+            y[(i, j)] += alpha * x[(i, j)];
+        }
+    }
+}
+
+/// LU factors with partial pivoting, PA = LU.
+pub struct Lu {
+    lu: Mat<f64>,
+    fwd: Vec<usize>,
+    bwd: Vec<usize>,
+}
+
+impl Lu {
+    /// Factors `a`; `None` when a pivot is zero or not finite (singular or invalid matrix).
+    pub fn new(a: MatRef<'_, f64>) -> Option<Lu> {
+        let n = a.nrows();
+        assert_eq!(n, a.ncols(), "LU of a non-square matrix");
+        let mut lu = a.to_owned();
+        let mut fwd = vec![0usize; n];
+        let mut bwd = vec![0usize; n];
+        let scratch = faer::linalg::lu::partial_pivoting::factor::lu_in_place_scratch::<usize, f64>(
+            n,
+            n,
+            Par::Seq,
+            Default::default(),
+        );
+        let mut buf = faer::dyn_stack::MemBuffer::new(scratch);
+        let stack = faer::dyn_stack::MemStack::new(&mut buf);
+        faer::linalg::lu::partial_pivoting::factor::lu_in_place(
+            lu.as_mut(),
+            &mut fwd,
+            &mut bwd,
+            Par::Seq,
+            stack,
+            Default::default(),
+        );
+        let scale = (0..n).map(|i| lu[(i, i)].abs()).fold(0.0, f64::max);
+        if (0..n).any(|i| !lu[(i, i)].is_finite() || lu[(i, i)].abs() <= 1e-300 + 1e-15 * scale) {
+            return None;
+        }
+        Some(Lu { lu, fwd, bwd })
+    }
+
+    /// Solves `A X = b`.
+    pub fn solve(&self, b: MatRef<'_, f64>) -> Mat<f64> {
+        let n = self.lu.nrows();
+        let mut x = Mat::zeros(n, b.ncols());
+        let perm = faer::perm::PermRef::new_checked(&self.fwd, &self.bwd, n);
+        faer::perm::permute_rows(x.as_mut(), b, perm);
+        faer::linalg::triangular_solve::solve_unit_lower_triangular_in_place(
+            self.lu.as_ref(),
+            x.as_mut(),
+            Par::Seq,
+        );
+        faer::linalg::triangular_solve::solve_upper_triangular_in_place(
+            self.lu.as_ref(),
+            x.as_mut(),
+            Par::Seq,
+        );
+        x
+    }
+}
+
+/// Eigenvalues and right eigenvectors of a real square matrix (columns of `vectors`, complex).
+pub struct RealEigen {
+    pub values: Vec<Complex64>,
+    pub vectors: Mat<Complex64>,
+}
+
+/// Eigen-decomposition of a real matrix, single-threaded.
+pub fn eigen_real(a: MatRef<'_, f64>) -> Result<RealEigen, String> {
+    let n = a.nrows();
+    if (0..n).any(|j| (0..n).any(|i| !a[(i, j)].is_finite())) {
+        return Err("matrix has non-finite entries".into());
+    }
+    let mut u = Mat::<f64>::zeros(n, n);
+    let mut s_re = faer::diag::Diag::<f64>::zeros(n);
+    let mut s_im = faer::diag::Diag::<f64>::zeros(n);
+    let yes = faer::linalg::evd::ComputeEigenvectors::Yes;
+    let no = faer::linalg::evd::ComputeEigenvectors::No;
+    let scratch = faer::linalg::evd::evd_scratch::<f64>(n, no, yes, Par::Seq, Default::default());
+    let mut buf = faer::dyn_stack::MemBuffer::new(scratch);
+    faer::linalg::evd::evd_real(
+        a,
+        s_re.as_mut(),
+        s_im.as_mut(),
+        None,
+        Some(u.as_mut()),
+        Par::Seq,
+        faer::dyn_stack::MemStack::new(&mut buf),
+        Default::default(),
+    )
+    .map_err(|e| format!("{e:?}"))?;
+    let mut values = vec![Complex64::new(0.0, 0.0); n];
+    let mut vectors = Mat::<Complex64>::zeros(n, n);
+    let mut j = 0;
+    while j < n {
+        if s_im[j] == 0.0 || j + 1 == n {
+            values[j] = Complex64::new(s_re[j], 0.0);
+            for i in 0..n {
+                vectors[(i, j)] = Complex64::new(u[(i, j)], 0.0);
+            }
+            j += 1;
+        } else {
+            values[j] = Complex64::new(s_re[j], s_im[j]);
+            values[j + 1] = Complex64::new(s_re[j], -s_im[j]);
+            for i in 0..n {
+                vectors[(i, j)] = Complex64::new(u[(i, j)], u[(i, j + 1)]);
+                vectors[(i, j + 1)] = Complex64::new(u[(i, j)], -u[(i, j + 1)]);
+            }
+            j += 2;
+        }
+    }
+    Ok(RealEigen { values, vectors })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(n: usize) -> Mat<f64> {
+        Mat::from_fn(n, n, |i, j| {
+            ((i * 7 + j * 13) % 11) as f64 - 5.0 + if i == j { 3.0 } else { 0.0 }
+        })
+    }
+
+    #[test]
+    fn lu_solve_residual() {
+        let a = sample(9);
+        let b = Mat::from_fn(9, 2, |i, j| (i + 3 * j) as f64);
+        let x = Lu::new(a.as_ref()).expect("regular").solve(b.as_ref());
+        let r = mul(a.as_ref(), x.as_ref());
+        for j in 0..2 {
+            for i in 0..9 {
+                assert!((r[(i, j)] - b[(i, j)]).abs() < 1e-10);
+            }
+        }
+    }
+
+    #[test]
+    fn eigen_residual() {
+        let a = sample(8);
+        let e = eigen_real(a.as_ref()).expect("converges");
+        for (k, lam) in e.values.iter().enumerate() {
+            for i in 0..8 {
+                let mut av = Complex64::new(0.0, 0.0);
+                for j in 0..8 {
+                    av += a[(i, j)] * e.vectors[(j, k)];
+                }
+                assert!((av - lam * e.vectors[(i, k)]).norm() < 1e-9);
+            }
+        }
+    }
+}

@@ -1,0 +1,230 @@
+//! Linear dynamics of the reduced model for the FMU, driven by the wheels' irregularities.
+//!
+//! State $x = [q; \dot q]$ (2N), inputs $r_c$ (m, one per contact: an irregularity that pushes the
+//! wheel and the rail apart, i.e. interpenetration added to the contact spring), outputs the normal
+//! contact force fluctuations $\Delta N_c$ (N, compression positive):
+//!
+//! $\Delta N_c = k_H (r_c - g_c)$, $g_c = n_c^T(u_{wheel} - u_{rail}) = $ `normal_rows[c]`·q.
+//!
+//! The wheel receives $\Delta N_c\, n_c - \mu_{eff}\Delta N_c\, t_c$ (normal push and the friction
+//! increment, opposite to the sliding direction t), the rail the opposite. The parts in $g_c$ are
+//! the contact spring in K and the friction matrix $K_f = \mu_{eff} k_H F$ of `system.rs`; the parts
+//! in $r_c$ are the generalized force $(n^T_{rows,c} - \mu_{eff} t^T_{rows,c})\, k_H r_c$. Hence
+//!
+//! $\dot x = A x + B r$, $A = \begin{bmatrix}0 & I\\ -M^{-1}(K-K_f) & -M^{-1}C\end{bmatrix}$,
+//! $B = \begin{bmatrix}0\\ M^{-1}(N_{rows} - \mu_{eff} T_{rows})^T k_H\end{bmatrix}$,
+//! $\Delta N = C_y x + D r$, $C_y = [-k_H N_{rows},\ 0]$, $D = k_H I$.
+//!
+//! For inputs held constant over a step h the exact update is $x^+ = \Phi x + \Gamma r$ with
+//! $[\Phi\ \Gamma] $ the top block row of $\exp(h[[A, B],[0, 0]])$; the state is scaled by
+//! diag(ω_s I, I) and the inputs by a constant first so that the augmented matrix is balanced.
+
+use super::spectrum::{spectrum_of, ReducedSpectrum};
+use super::{dense, expm, ReducedError, ReducedModel};
+use crate::model::Parameters;
+use faer::Mat;
+
+/// The continuous-time state-space form at one parameter point.
+#[derive(Clone, Debug)]
+pub struct StateSpace {
+    pub a: Mat<f64>,
+    pub b: Mat<f64>,
+    pub c: Mat<f64>,
+    pub d: Mat<f64>,
+    /// ω_s (rad/s): square root of the 1-norm of $M^{-1}(K - K_f)$, used to balance.
+    pub omega_scale: f64,
+    pub k_h: f64,
+    pub mu_eff: f64,
+}
+
+impl StateSpace {
+    /// Builds A, B, C, D at `point` (checked against the model's box).
+    pub fn new(model: &ReducedModel, point: &Parameters) -> Result<StateSpace, ReducedError> {
+        let pm = model.point_matrices(point)?;
+        let (n, nc) = (model.size(), model.contacts());
+        let lu = dense::Lu::new(model.mass.as_ref()).ok_or(ReducedError::SingularMass)?;
+        let mk = lu.solve(pm.k.as_ref());
+        let mc = lu.solve(pm.c.as_ref());
+        let g = Mat::from_fn(n, nc, |i, c| {
+            pm.k_h * (model.normal_rows[(c, i)] - pm.mu_eff * model.tangent_rows[(c, i)])
+        });
+        let mg = lu.solve(g.as_ref());
+        let a = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+            (true, true) => 0.0,
+            (true, false) => f64::from(u8::from(j - n == i)),
+            (false, true) => -mk[(i - n, j)],
+            (false, false) => -mc[(i - n, j - n)],
+        });
+        let b = Mat::from_fn(2 * n, nc, |i, c| if i < n { 0.0 } else { mg[(i - n, c)] });
+        let c = Mat::from_fn(nc, 2 * n, |c, j| {
+            if j < n {
+                -pm.k_h * model.normal_rows[(c, j)]
+            } else {
+                0.0
+            }
+        });
+        let d = Mat::from_fn(nc, nc, |i, j| if i == j { pm.k_h } else { 0.0 });
+        let norm = (0..n)
+            .map(|j| (0..n).map(|i| mk[(i, j)].abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        let omega_scale = if norm > 0.0 && norm.is_finite() {
+            norm.sqrt()
+        } else {
+            1.0
+        };
+        Ok(StateSpace {
+            a,
+            b,
+            c,
+            d,
+            omega_scale,
+            k_h: pm.k_h,
+            mu_eff: pm.mu_eff,
+        })
+    }
+
+    /// The exact zero-order-hold discretization over a step `h` (s).
+    pub fn discretize(&self, h: f64) -> Result<Discretization, ReducedError> {
+        let ns = self.a.nrows();
+        let n = ns / 2;
+        let nc = self.b.ncols();
+        let w = self.omega_scale;
+        // Balanced state z = T x, T = diag(w I, I): A' = T A T⁻¹, B' = T B.
+        let t = |i: usize| if i < n { w } else { 1.0 };
+        let bnorm = (0..nc)
+            .map(|j| (0..ns).map(|i| self.b[(i, j)].abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        let beta = if bnorm > 0.0 { bnorm / w } else { 1.0 };
+        let aug = Mat::from_fn(ns + nc, ns + nc, |i, j| {
+            if i >= ns {
+                0.0
+            } else if j < ns {
+                h * t(i) * self.a[(i, j)] / t(j)
+            } else {
+                h * t(i) * self.b[(i, j - ns)] / beta
+            }
+        });
+        let e = expm::expm(aug.as_ref())
+            .ok_or_else(|| ReducedError::Eigen(format!("matrix exponential failed for h = {h}")))?;
+        let phi = Mat::from_fn(ns, ns, |i, j| e[(i, j)] * t(j) / t(i));
+        let gamma = Mat::from_fn(ns, nc, |i, j| e[(i, ns + j)] * beta / t(i));
+        Ok(Discretization { h, phi, gamma })
+    }
+
+    /// Outputs ΔN = C x + D r.
+    pub fn outputs(&self, x: &[f64], r: &[f64]) -> Vec<f64> {
+        (0..self.c.nrows())
+            .map(|i| {
+                let cx: f64 = (0..x.len()).map(|j| self.c[(i, j)] * x[j]).sum();
+                let dr: f64 = (0..r.len()).map(|j| self.d[(i, j)] * r[j]).sum();
+                cx + dr
+            })
+            .collect()
+    }
+}
+
+/// $x^+ = \Phi x + \Gamma r$ for one step size.
+#[derive(Clone, Debug)]
+pub struct Discretization {
+    pub h: f64,
+    pub phi: Mat<f64>,
+    pub gamma: Mat<f64>,
+}
+
+impl Discretization {
+    /// One step from `x` with inputs `r` held constant.
+    pub fn step(&self, x: &[f64], r: &[f64]) -> Vec<f64> {
+        let ns = x.len();
+        let mut out = vec![0.0; ns];
+        for j in 0..ns {
+            let xj = x[j];
+            if xj != 0.0 {
+                let col = self.phi.col(j);
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o += col[i] * xj;
+                }
+            }
+        }
+        for (j, &rj) in r.iter().enumerate() {
+            if rj != 0.0 {
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o += self.gamma[(i, j)] * rj;
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Advances the reduced dynamics step by step, caching the state-space form and spectrum per
+/// parameter point and the discretization per (point, h).
+#[derive(Clone, Debug, Default)]
+pub struct Simulator {
+    point: Option<Parameters>,
+    state_space: Option<StateSpace>,
+    spectrum: Option<ReducedSpectrum>,
+    discrete: Option<Discretization>,
+}
+
+impl Simulator {
+    pub fn new() -> Simulator {
+        Simulator::default()
+    }
+
+    /// Makes `point` the current point (recomputing only when it changed) and returns its spectrum.
+    pub fn prepare(
+        &mut self,
+        model: &ReducedModel,
+        point: &Parameters,
+    ) -> Result<&ReducedSpectrum, ReducedError> {
+        if self.point.as_ref() != Some(point) || self.spectrum.is_none() {
+            let ss = StateSpace::new(model, point)?;
+            let spectrum = spectrum_of(&ss, model.size(), model.band_hz)?;
+            self.point = Some(point.clone());
+            self.state_space = Some(ss);
+            self.spectrum = Some(spectrum);
+            self.discrete = None;
+        }
+        self.spectrum
+            .as_ref()
+            .ok_or_else(|| ReducedError::Eigen("no spectrum".into()))
+    }
+
+    /// The state-space form of the current point, if prepared.
+    pub fn state_space(&self) -> Option<&StateSpace> {
+        self.state_space.as_ref()
+    }
+
+    /// One exact step of size `h` from state `x` with inputs `r` held constant, at `point`.
+    pub fn step(
+        &mut self,
+        model: &ReducedModel,
+        point: &Parameters,
+        x: &[f64],
+        r: &[f64],
+        h: f64,
+    ) -> Result<Vec<f64>, ReducedError> {
+        self.prepare(model, point)?;
+        let fresh = self.discrete.as_ref().is_some_and(|d| d.h == h);
+        if !fresh {
+            let ss = self
+                .state_space
+                .as_ref()
+                .ok_or_else(|| ReducedError::Eigen("not prepared".into()))?;
+            self.discrete = Some(ss.discretize(h)?);
+        }
+        let d = self
+            .discrete
+            .as_ref()
+            .ok_or_else(|| ReducedError::Eigen("no discretization".into()))?;
+        Ok(d.step(x, r))
+    }
+
+    /// Contact force fluctuations ΔN at state `x` and inputs `r` for the current point.
+    pub fn outputs(&self, x: &[f64], r: &[f64]) -> Vec<f64> {
+        match &self.state_space {
+            Some(ss) => ss.outputs(x, r),
+            None => vec![0.0; r.len()],
+        }
+    }
+}

@@ -1,0 +1,108 @@
+//! The FMU dynamics of the reduced model: exact steps, free-response growth rate.
+
+mod common;
+
+use wheelrail_solver::reduced::{Simulator, StateSpace};
+
+fn rk4(ss: &StateSpace, x: &[f64], r: &[f64], h: f64, substeps: usize) -> Vec<f64> {
+    let n = x.len();
+    let f = |x: &[f64]| -> Vec<f64> {
+        (0..n)
+            .map(|i| {
+                (0..n).map(|j| ss.a[(i, j)] * x[j]).sum::<f64>()
+                    + (0..r.len()).map(|j| ss.b[(i, j)] * r[j]).sum::<f64>()
+            })
+            .collect()
+    };
+    let dt = h / substeps as f64;
+    let mut x = x.to_vec();
+    for _ in 0..substeps {
+        let k1 = f(&x);
+        let x2: Vec<f64> = (0..n).map(|i| x[i] + 0.5 * dt * k1[i]).collect();
+        let k2 = f(&x2);
+        let x3: Vec<f64> = (0..n).map(|i| x[i] + 0.5 * dt * k2[i]).collect();
+        let k3 = f(&x3);
+        let x4: Vec<f64> = (0..n).map(|i| x[i] + dt * k3[i]).collect();
+        let k4 = f(&x4);
+        for i in 0..n {
+            x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+    }
+    x
+}
+
+#[test]
+fn exact_step_equals_fine_rk4() {
+    let model = common::oscillator();
+    for mu in [0.1, 0.4] {
+        let p = common::at_mu(mu);
+        let ss = StateSpace::new(&model, &p).unwrap();
+        let mut sim = Simulator::new();
+        let x0 = [1e-6, -2e-6, 3e-3, 1e-3];
+        let r = [2e-6];
+        let h = 1e-3;
+        let exact = sim.step(&model, &p, &x0, &r, h).unwrap();
+        let reference = rk4(&ss, &x0, &r, h, 20_000);
+        let scale = reference.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        for (a, b) in exact.iter().zip(&reference) {
+            assert!((a - b).abs() < 1e-8 * scale, "mu {mu}: {a} vs {b}");
+        }
+    }
+}
+
+/// Log-slope of the envelope (local maxima of |y|) between t0 and t1.
+fn envelope_rate(
+    model: &wheelrail_solver::reduced::ReducedModel,
+    mu: f64,
+    t0: f64,
+    t1: f64,
+) -> f64 {
+    let p = common::at_mu(mu);
+    let mut sim = Simulator::new();
+    let h = 2e-5;
+    let mut x = vec![1e-6, 0.0, 0.0, 0.0];
+    let (mut t, mut ys) = (0.0, Vec::new());
+    while t < t1 {
+        x = sim.step(&model, &p, &x, &[0.0], h).unwrap();
+        t += h;
+        ys.push((t, sim.outputs(&x, &[0.0])[0].abs()));
+    }
+    let peaks: Vec<(f64, f64)> = ys
+        .windows(3)
+        .filter(|w| w[1].1 > w[0].1 && w[1].1 >= w[2].1 && w[1].0 >= t0)
+        .map(|w| w[1])
+        .collect();
+    let (first, last) = (peaks[0], peaks[peaks.len() - 1]);
+    (last.1.ln() - first.1.ln()) / (last.0 - first.0)
+}
+
+#[test]
+fn free_response_grows_at_max_re_lambda_when_unstable() {
+    let model = common::oscillator();
+    let mu = 0.4;
+    let expected = common::analytic(mu)
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(expected > 50.0, "test case must be unstable: {expected}");
+    let rate = envelope_rate(&model, mu, 0.01, 0.04);
+    assert!(
+        (rate - expected).abs() < 0.02 * expected,
+        "envelope {rate} vs max Re λ {expected}"
+    );
+}
+
+#[test]
+fn free_response_decays_when_stable() {
+    let model = common::oscillator();
+    let mu = 0.1;
+    let expected = common::analytic(mu)
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(expected < 0.0);
+    let rate = envelope_rate(&model, mu, 0.01, 0.2);
+    // Two close frequencies beat, so only the trend is asserted: the envelope decays at least as
+    // fast as the slowest mode (e^{-1.9} over the window).
+    assert!(rate < 0.5 * expected, "envelope {rate} vs {expected}");
+}
