@@ -1,0 +1,1 @@
+//! FMI 3 importer (to come).
