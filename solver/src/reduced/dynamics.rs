@@ -19,6 +19,7 @@
 //! $[\Phi\ \Gamma] $ the top block row of $\exp(h[[A, B],[0, 0]])$; the state is scaled by
 //! diag(ω_s I, I) and the inputs by a constant first so that the augmented matrix is balanced.
 
+use super::isolate::isolated;
 use super::spectrum::{spectrum_of, ReducedSpectrum};
 use super::{dense, expm, ReducedError, ReducedModel};
 use crate::model::Parameters;
@@ -178,8 +179,11 @@ impl Simulator {
         point: &Parameters,
     ) -> Result<&ReducedSpectrum, ReducedError> {
         if self.point.as_ref() != Some(point) || self.spectrum.is_none() {
-            let ss = StateSpace::new(model, point)?;
-            let spectrum = spectrum_of(&ss, model.size(), model.band_hz)?;
+            let (ss, spectrum) = isolated(|| -> Result<_, ReducedError> {
+                let ss = StateSpace::new(model, point)?;
+                let spectrum = spectrum_of(&ss, model.size(), model.band_hz)?;
+                Ok((ss, spectrum))
+            })?;
             self.point = Some(point.clone());
             self.state_space = Some(ss);
             self.spectrum = Some(spectrum);
@@ -211,7 +215,7 @@ impl Simulator {
                 .state_space
                 .as_ref()
                 .ok_or_else(|| ReducedError::Eigen("not prepared".into()))?;
-            self.discrete = Some(ss.discretize(h)?);
+            self.discrete = Some(isolated(|| ss.discretize(h))?);
         }
         let d = self
             .discrete

@@ -21,6 +21,7 @@ mod dense;
 mod dynamics;
 mod expm;
 mod file;
+mod isolate;
 mod params;
 mod project;
 mod spectrum;

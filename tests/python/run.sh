@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# FMU tests with FMPy (PyPI): creates tests/python/.venv, installs fmpy and pytest, builds both
+# FMUs from the synthetic reduced model (release profile) and runs the pytest suite on them.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+venv="$here/.venv"
+if [ ! -x "$venv/bin/python" ]; then
+    python3 -m venv "$venv"
+fi
+"$venv/bin/python" -m pip install --quiet fmpy pytest
+(cd "$root" && cargo build --release -p wheelrail-fmu --lib --example synthetic_fmus)
+out="$root/target/fmu-python"
+"$root/target/release/examples/synthetic_fmus" "$out"
+export WHEELRAIL_FMU2="$out/WheelRail-fmi2.fmu" WHEELRAIL_FMU3="$out/WheelRail-fmi3.fmu"
+for f in "$WHEELRAIL_FMU2" "$WHEELRAIL_FMU3"; do
+    "$venv/bin/fmpy" validate "$f"
+done
+"$venv/bin/python" -m pytest -q "$here" "$@"
