@@ -200,6 +200,7 @@ pub unsafe extern "C" fn fmi3Reset(c: Inst) -> c_int {
     }) as c_int
 }
 
+#[allow(clippy::too_many_arguments)]
 unsafe fn get<T>(
     c: Inst,
     f: &str,
@@ -223,6 +224,7 @@ unsafe fn get<T>(
     }) as c_int
 }
 
+#[allow(clippy::too_many_arguments)]
 unsafe fn set<T: Copy>(
     c: Inst,
     f: &str,

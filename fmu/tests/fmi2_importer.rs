@@ -153,7 +153,7 @@ fn serialized_state_continues_identically_in_a_fresh_instance() {
         .unwrap();
     run(&a, 0.4, 10, 1e-3);
     let s = a.get_state().unwrap();
-    let bytes = a.serialize(s).unwrap();
+    let bytes = a.serialize(&s).unwrap();
     assert_eq!(a.free_state(s), 0);
     let mut reference = Vec::new();
     let mut t = 0.01;
@@ -167,7 +167,7 @@ fn serialized_state_continues_identically_in_a_fresh_instance() {
         .unwrap();
     let (st, s2) = b.deserialize(&bytes);
     assert_eq!(st, 0);
-    assert_eq!(b.set_state(s2), 0);
+    assert_eq!(b.set_state(&s2), 0);
     b.free_state(s2);
     let mut t = 0.01;
     for r in &reference {

@@ -63,7 +63,7 @@ fn envelope_rate(
     let mut x = vec![1e-6, 0.0, 0.0, 0.0];
     let (mut t, mut ys) = (0.0, Vec::new());
     while t < t1 {
-        x = sim.step(&model, &p, &x, &[0.0], h).unwrap();
+        x = sim.step(model, &p, &x, &[0.0], h).unwrap();
         t += h;
         ys.push((t, sim.outputs(&x, &[0.0])[0].abs()));
     }

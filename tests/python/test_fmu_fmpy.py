@@ -81,7 +81,6 @@ def test_reset_1000_times_without_memory_growth():
         if k == 50:
             base = rss_mb()
     assert rss_mb() - base < 20.0
-    slave.terminate() if False else None
     slave.freeInstance()
 
 

@@ -124,6 +124,10 @@ impl Options {
     }
 }
 
+/// An FMU state owned by the FMU (free it with [`Instance::free_state`]).
+#[derive(Debug)]
+pub struct FmuState(C);
+
 /// One FMI 2 instance.
 pub struct Instance<'a> {
     pub fmu: &'a Fmi2,
@@ -293,21 +297,23 @@ impl Instance<'_> {
         Ok(out[0])
     }
     /// fmi2GetFMUstate into a new state.
-    pub fn get_state(&self) -> Result<C, ImportError> {
+    pub fn get_state(&self) -> Result<FmuState, ImportError> {
         let mut s: C = std::ptr::null_mut();
         check("fmi2GetFMUstate", unsafe {
             (self.fmu.f.fmi2GetFMUstate)(self.c, &mut s)
         })?;
-        Ok(s)
+        Ok(FmuState(s))
     }
-    pub fn set_state(&self, s: C) -> c_int {
-        unsafe { (self.fmu.f.fmi2SetFMUstate)(self.c, s) }
+    pub fn set_state(&self, s: &FmuState) -> c_int {
+        unsafe { (self.fmu.f.fmi2SetFMUstate)(self.c, s.0) }
     }
-    pub fn free_state(&self, mut s: C) -> c_int {
-        unsafe { (self.fmu.f.fmi2FreeFMUstate)(self.c, &mut s) }
+    pub fn free_state(&self, s: FmuState) -> c_int {
+        let mut p = s.0;
+        unsafe { (self.fmu.f.fmi2FreeFMUstate)(self.c, &mut p) }
     }
     /// Serializes a state to bytes.
-    pub fn serialize(&self, s: C) -> Result<Vec<u8>, ImportError> {
+    pub fn serialize(&self, s: &FmuState) -> Result<Vec<u8>, ImportError> {
+        let s = s.0;
         let mut n = 0usize;
         check("fmi2SerializedFMUstateSize", unsafe {
             (self.fmu.f.fmi2SerializedFMUstateSize)(self.c, s, &mut n)
@@ -319,7 +325,7 @@ impl Instance<'_> {
         Ok(buf)
     }
     /// Deserializes bytes into a new state (status and state pointer).
-    pub fn deserialize(&self, bytes: &[u8]) -> (c_int, C) {
+    pub fn deserialize(&self, bytes: &[u8]) -> (c_int, FmuState) {
         let mut s: C = std::ptr::null_mut();
         let st = unsafe {
             (self.fmu.f.fmi2DeSerializeFMUstate)(
@@ -329,7 +335,7 @@ impl Instance<'_> {
                 &mut s,
             )
         };
-        (st, s)
+        (st, FmuState(s))
     }
     /// Messages of status Error or worse.
     pub fn errors(&self) -> Vec<String> {

@@ -135,10 +135,8 @@ pub struct Discretization {
 impl Discretization {
     /// One step from `x` with inputs `r` held constant.
     pub fn step(&self, x: &[f64], r: &[f64]) -> Vec<f64> {
-        let ns = x.len();
-        let mut out = vec![0.0; ns];
-        for j in 0..ns {
-            let xj = x[j];
+        let mut out = vec![0.0; x.len()];
+        for (j, &xj) in x.iter().enumerate() {
             if xj != 0.0 {
                 let col = self.phi.col(j);
                 for (i, o) in out.iter_mut().enumerate() {

@@ -52,9 +52,10 @@ pub fn oscillator() -> ReducedModel {
 
 /// The nominal parameters with friction coefficient `mu`.
 pub fn at_mu(mu: f64) -> Parameters {
-    let mut p = Parameters::default();
-    p.mu = mu;
-    p
+    Parameters {
+        mu,
+        ..Parameters::default()
+    }
 }
 
 /// Analytic eigenvalues λ of the oscillator at `mu` (both with Im λ ≥ 0).

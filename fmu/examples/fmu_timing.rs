@@ -1,0 +1,65 @@
+//! Times the FMU through the importer: instantiate + initialize, DoStep with constant inputs, and
+//! DoStep with μ changing every step, for the synthetic model of the given basis size (default 40).
+//! Run: `cargo run --release -p wheelrail-fmu --example fmu_timing -- [N]` after building the lib.
+
+use std::time::Instant;
+use wheelrail_fmu::importer::fmi2::{Fmi2, Options};
+use wheelrail_fmu::importer::unpack;
+use wheelrail_fmu::{build_fmu, FmiVersion};
+
+fn main() {
+    let n: usize = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(40);
+    let exe = std::env::current_exe().expect("own path");
+    let lib = exe
+        .parent()
+        .and_then(|d| d.parent())
+        .expect("target/<profile>")
+        .join("libwheelrail_fmu.so");
+    let dir = std::env::temp_dir().join(format!("wheelrail-fmu-timing-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let fmu = dir.join("t.fmu");
+    build_fmu(
+        FmiVersion::V2,
+        None,
+        &wheelrail_fmu::synthetic::reduced_model_of_size(n),
+        &lib,
+        &fmu,
+    )
+    .expect("build");
+    let d = unpack(&fmu, &dir.join("x")).expect("unpack");
+    let f = Fmi2::load(&dir.join("x"), d).expect("load");
+    let t0 = Instant::now();
+    let inst = f
+        .instantiate("t", &Options::for_dir(&dir.join("x"), false))
+        .expect("instantiate");
+    let t_inst = t0.elapsed();
+    inst.setup_experiment(0.0, None);
+    inst.enter_initialization_mode();
+    assert_eq!(inst.exit_initialization_mode(), 0);
+    let t_init = t0.elapsed();
+    let (h, steps) = (1e-3, 200);
+    let mut t = 0.0;
+    assert_eq!(inst.do_step(t, h), 0);
+    t += h;
+    let s = Instant::now();
+    for _ in 0..steps {
+        assert_eq!(inst.do_step(t, h), 0);
+        t += h;
+    }
+    let constant = s.elapsed() / steps;
+    let s = Instant::now();
+    for k in 0..50 {
+        inst.set_real("mu", 0.3 + 0.001 * k as f64).expect("mu");
+        assert_eq!(inst.do_step(t, h), 0);
+        t += h;
+    }
+    let changing = s.elapsed() / 50;
+    println!("N = {n} (state 2N = {})", 2 * n);
+    println!("instantiate: {t_inst:?}; instantiate + initialize: {t_init:?}");
+    println!("DoStep, constant inputs: {constant:?}");
+    println!("DoStep, mu changing every step: {changing:?}");
+    std::fs::remove_dir_all(&dir).ok();
+}
