@@ -11,6 +11,8 @@ cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings
 
 echo "== Rust tests (debug)"
+# The FMU tests package the cdylib, which `cargo test` does not build by itself.
+cargo build -p wheelrail-fmu --lib
 cargo test --workspace
 
 if [ "$quick" != "--quick" ]; then

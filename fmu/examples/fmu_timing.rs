@@ -8,10 +8,7 @@ use wheelrail_fmu::importer::unpack;
 use wheelrail_fmu::{build_fmu, FmiVersion};
 
 fn main() {
-    let n: usize = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(40);
+    let n: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(40);
     let exe = std::env::current_exe().expect("own path");
     let lib = exe
         .parent()

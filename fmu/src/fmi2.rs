@@ -55,9 +55,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         if fmu_type != 1 {
             logger.error(
                 Status::Error,
-                &format!(
-                    "fmi2Instantiate: fmuType = {fmu_type}: only Co-Simulation (1) is supported"
-                ),
+                &format!("fmi2Instantiate: fmuType = {fmu_type}: only Co-Simulation (1) is supported"),
             );
             return std::ptr::null_mut();
         }
@@ -206,34 +204,19 @@ unsafe fn set<T: Copy>(
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetReal(
-    c: Component,
-    vr: *const VR,
-    n: usize,
-    value: *mut f64,
-) -> c_int {
+pub unsafe extern "C" fn fmi2GetReal(c: Component, vr: *const VR, n: usize, value: *mut f64) -> c_int {
     get(c, "fmi2GetReal", vr, n, value, VarType::Real, |v| v)
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetInteger(
-    c: Component,
-    vr: *const VR,
-    n: usize,
-    value: *mut c_int,
-) -> c_int {
+pub unsafe extern "C" fn fmi2GetInteger(c: Component, vr: *const VR, n: usize, value: *mut c_int) -> c_int {
     get(c, "fmi2GetInteger", vr, n, value, VarType::Integer, |v| {
         v as c_int
     })
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetBoolean(
-    c: Component,
-    vr: *const VR,
-    n: usize,
-    value: *mut c_int,
-) -> c_int {
+pub unsafe extern "C" fn fmi2GetBoolean(c: Component, vr: *const VR, n: usize, value: *mut c_int) -> c_int {
     get(c, "fmi2GetBoolean", vr, n, value, VarType::Boolean, |v| {
         c_int::from(v != 0.0)
     })
@@ -258,40 +241,17 @@ pub unsafe extern "C" fn fmi2GetString(
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetReal(
-    c: Component,
-    vr: *const VR,
-    n: usize,
-    value: *const f64,
-) -> c_int {
+pub unsafe extern "C" fn fmi2SetReal(c: Component, vr: *const VR, n: usize, value: *const f64) -> c_int {
     set(c, "fmi2SetReal", vr, n, value, VarType::Real, |v| v)
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetInteger(
-    c: Component,
-    vr: *const VR,
-    n: usize,
-    value: *const c_int,
-) -> c_int {
-    set(
-        c,
-        "fmi2SetInteger",
-        vr,
-        n,
-        value,
-        VarType::Integer,
-        f64::from,
-    )
+pub unsafe extern "C" fn fmi2SetInteger(c: Component, vr: *const VR, n: usize, value: *const c_int) -> c_int {
+    set(c, "fmi2SetInteger", vr, n, value, VarType::Integer, f64::from)
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetBoolean(
-    c: Component,
-    vr: *const VR,
-    n: usize,
-    value: *const c_int,
-) -> c_int {
+pub unsafe extern "C" fn fmi2SetBoolean(c: Component, vr: *const VR, n: usize, value: *const c_int) -> c_int {
     set(c, "fmi2SetBoolean", vr, n, value, VarType::Boolean, |v| {
         f64::from(u8::from(v != 0))
     })
@@ -362,9 +322,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
         let snap = (state as *const Snapshot)
             .as_ref()
             .ok_or("fmi2SerializedFMUstateSize: FMUstate is NULL")?;
-        *size
-            .as_mut()
-            .ok_or("fmi2SerializedFMUstateSize: size is NULL")? = snap.to_bytes().len();
+        *size.as_mut().ok_or("fmi2SerializedFMUstateSize: size is NULL")? = snap.to_bytes().len();
         Ok(Status::Ok)
     }) as c_int
 }
@@ -492,26 +450,14 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: c_int, value: *mu
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(
-    c: Component,
-    _kind: c_int,
-    _value: *mut c_int,
-) -> c_int {
-    call(c, "fmi2GetIntegerStatus", "GetStatus", |_| {
-        Ok(Status::Discard)
-    }) as c_int
+pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Component, _kind: c_int, _value: *mut c_int) -> c_int {
+    call(c, "fmi2GetIntegerStatus", "GetStatus", |_| Ok(Status::Discard)) as c_int
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(
-    c: Component,
-    kind: c_int,
-    value: *mut c_int,
-) -> c_int {
+pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Component, kind: c_int, value: *mut c_int) -> c_int {
     call(c, "fmi2GetBooleanStatus", "GetStatus", |_| {
-        let v = value
-            .as_mut()
-            .ok_or("fmi2GetBooleanStatus: value is NULL")?;
+        let v = value.as_mut().ok_or("fmi2GetBooleanStatus: value is NULL")?;
         if kind == 3 {
             // fmi2Terminated: this FMU never asks to end the simulation.
             *v = 0;
@@ -528,7 +474,5 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     _kind: c_int,
     _value: *mut *const c_char,
 ) -> c_int {
-    call(c, "fmi2GetStringStatus", "GetStatus", |_| {
-        Ok(Status::Discard)
-    }) as c_int
+    call(c, "fmi2GetStringStatus", "GetStatus", |_| Ok(Status::Discard)) as c_int
 }

@@ -71,12 +71,7 @@ unsafe fn refuse_instantiate(
 ) -> Inst {
     guard(std::ptr::null_mut(), || {
         let name = opt_str(instance_name).unwrap_or("WheelRail");
-        let logger = Logger::new(
-            log.map_or(LoggerKind::None, LoggerKind::Fmi3),
-            env,
-            name,
-            true,
-        );
+        let logger = Logger::new(log.map_or(LoggerKind::None, LoggerKind::Fmi3), env, name, true);
         logger.error(
             Status::Error,
             &format!("{what}: not implemented: this FMU supports Co-Simulation only"),
@@ -95,12 +90,7 @@ pub unsafe extern "C" fn fmi3InstantiateModelExchange(
     env: *mut c_void,
     log_message: Option<Fmi3Logger>,
 ) -> Inst {
-    refuse_instantiate(
-        "fmi3InstantiateModelExchange",
-        instance_name,
-        env,
-        log_message,
-    )
+    refuse_instantiate("fmi3InstantiateModelExchange", instance_name, env, log_message)
 }
 
 #[no_mangle]
@@ -213,7 +203,9 @@ unsafe fn get<T>(
 ) -> c_int {
     call(c, f, "Get", |inst| {
         if nv != n {
-            return Err(format!("{f}: nValues = {nv} differs from nValueReferences = {n} (all variables are scalars)"));
+            return Err(format!(
+                "{f}: nValues = {nv} differs from nValueReferences = {n} (all variables are scalars)"
+            ));
         }
         let vrs = slice(vr, n, "valueReferences")?;
         let out = slice_mut(out, nv, "values")?;
@@ -237,7 +229,9 @@ unsafe fn set<T: Copy>(
 ) -> c_int {
     call(c, f, "Set", |inst| {
         if nv != n {
-            return Err(format!("{f}: nValues = {nv} differs from nValueReferences = {n} (all variables are scalars)"));
+            return Err(format!(
+                "{f}: nValues = {nv} differs from nValueReferences = {n} (all variables are scalars)"
+            ));
         }
         let vrs = slice(vr, n, "valueReferences")?;
         let vals = slice(vals, nv, "values")?;
@@ -249,57 +243,23 @@ unsafe fn set<T: Copy>(
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetFloat64(
-    c: Inst,
-    vr: *const VR,
-    n: usize,
-    v: *mut f64,
-    nv: usize,
-) -> c_int {
+pub unsafe extern "C" fn fmi3GetFloat64(c: Inst, vr: *const VR, n: usize, v: *mut f64, nv: usize) -> c_int {
     get(c, "fmi3GetFloat64", vr, n, v, nv, VarType::Real, |x| x)
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetInt32(
-    c: Inst,
-    vr: *const VR,
-    n: usize,
-    v: *mut i32,
-    nv: usize,
-) -> c_int {
-    get(c, "fmi3GetInt32", vr, n, v, nv, VarType::Integer, |x| {
-        x as i32
-    })
+pub unsafe extern "C" fn fmi3GetInt32(c: Inst, vr: *const VR, n: usize, v: *mut i32, nv: usize) -> c_int {
+    get(c, "fmi3GetInt32", vr, n, v, nv, VarType::Integer, |x| x as i32)
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3GetBoolean(
-    c: Inst,
-    vr: *const VR,
-    n: usize,
-    v: *mut bool,
-    nv: usize,
-) -> c_int {
-    get(c, "fmi3GetBoolean", vr, n, v, nv, VarType::Boolean, |x| {
-        x != 0.0
-    })
+pub unsafe extern "C" fn fmi3GetBoolean(c: Inst, vr: *const VR, n: usize, v: *mut bool, nv: usize) -> c_int {
+    get(c, "fmi3GetBoolean", vr, n, v, nv, VarType::Boolean, |x| x != 0.0)
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3SetFloat64(
-    c: Inst,
-    vr: *const VR,
-    n: usize,
-    v: *const f64,
-    nv: usize,
-) -> c_int {
+pub unsafe extern "C" fn fmi3SetFloat64(c: Inst, vr: *const VR, n: usize, v: *const f64, nv: usize) -> c_int {
     set(c, "fmi3SetFloat64", vr, n, v, nv, VarType::Real, |x| x)
 }
 #[no_mangle]
-pub unsafe extern "C" fn fmi3SetInt32(
-    c: Inst,
-    vr: *const VR,
-    n: usize,
-    v: *const i32,
-    nv: usize,
-) -> c_int {
+pub unsafe extern "C" fn fmi3SetInt32(c: Inst, vr: *const VR, n: usize, v: *const i32, nv: usize) -> c_int {
     set(c, "fmi3SetInt32", vr, n, v, nv, VarType::Integer, f64::from)
 }
 #[no_mangle]
@@ -451,18 +411,12 @@ pub unsafe extern "C" fn fmi3FreeFMUState(c: Inst, state: *mut *mut c_void) -> c
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
-    c: Inst,
-    state: *mut c_void,
-    size: *mut usize,
-) -> c_int {
+pub unsafe extern "C" fn fmi3SerializedFMUStateSize(c: Inst, state: *mut c_void, size: *mut usize) -> c_int {
     call(c, "fmi3SerializedFMUStateSize", "FMUState", |_| {
         let snap = (state as *const Snapshot)
             .as_ref()
             .ok_or("fmi3SerializedFMUStateSize: FMUState is NULL")?;
-        *size
-            .as_mut()
-            .ok_or("fmi3SerializedFMUStateSize: size is NULL")? = snap.to_bytes().len();
+        *size.as_mut().ok_or("fmi3SerializedFMUStateSize: size is NULL")? = snap.to_bytes().len();
         Ok(Status::Ok)
     }) as c_int
 }

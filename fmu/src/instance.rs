@@ -83,12 +83,7 @@ impl Instance {
         }
     }
 
-    pub fn set(
-        &mut self,
-        vr: u32,
-        ty: crate::variables::VarType,
-        value: f64,
-    ) -> Result<(), String> {
+    pub fn set(&mut self, vr: u32, ty: crate::variables::VarType, value: f64) -> Result<(), String> {
         let phase = self.phase();
         self.model
             .set(vr, ty, value, phase)
@@ -168,9 +163,7 @@ impl Instance {
     }
 
     pub fn restore(&mut self, s: &Snapshot) -> Result<Status, String> {
-        if s.data.values.len() != self.model.data.values.len()
-            || s.data.x.len() != self.model.data.x.len()
-        {
+        if s.data.values.len() != self.model.data.values.len() || s.data.x.len() != self.model.data.x.len() {
             return Err(format!(
                 "{}SetFMUState: the state belongs to a model of another size",
                 self.prefix
@@ -214,9 +207,7 @@ pub unsafe fn call(
     let result = catch_unwind(AssertUnwindSafe(|| {
         if !state::allowed(group, inst.state) {
             if group == "NotImplemented" {
-                return Err(format!(
-                    "{function}: not implemented by this Co-Simulation FMU"
-                ));
+                return Err(format!("{function}: not implemented by this Co-Simulation FMU"));
             }
             return Err(format!(
                 "{function}: Illegal call sequence: not allowed in state {:?}",

@@ -14,12 +14,8 @@ pub type Fmi2Logger = unsafe extern "C" fn(
     ...
 );
 /// FMI 3 logger.
-pub type Fmi3Logger = unsafe extern "C" fn(
-    env: *mut c_void,
-    status: c_int,
-    category: *const c_char,
-    message: *const c_char,
-);
+pub type Fmi3Logger =
+    unsafe extern "C" fn(env: *mut c_void, status: c_int, category: *const c_char, message: *const c_char);
 
 /// Status codes (the same numbers in FMI 2 and FMI 3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]

@@ -59,16 +59,12 @@ pub fn build_fmu(
         .unix_permissions(0o644);
     let entries: [(String, &[u8]); 4] = [
         ("modelDescription.xml".into(), xml.as_bytes()),
-        (
-            format!("{}/{MODEL_IDENTIFIER}.so", binary_dir(version)),
-            &lib,
-        ),
+        (format!("{}/{MODEL_IDENTIFIER}.so", binary_dir(version)), &lib),
         ("resources/model.toml".into(), &toml),
         (format!("resources/{REDUCED_FILE}"), &reduced.to_bytes()),
     ];
     for (name, data) in entries {
-        zip.start_file(name, opts)
-            .map_err(|e| werr(e.to_string()))?;
+        zip.start_file(name, opts).map_err(|e| werr(e.to_string()))?;
         zip.write_all(data).map_err(|e| werr(e.to_string()))?;
     }
     zip.finish().map_err(|e| werr(e.to_string()))?;

@@ -15,8 +15,7 @@ fn percent_decode(s: &str) -> Result<String, String> {
                 .get(i + 1..i + 3)
                 .ok_or_else(|| format!("bad percent escape in `{s}`"))?;
             out.push(
-                u8::from_str_radix(hex, 16)
-                    .map_err(|_| format!("bad percent escape `%{hex}` in `{s}`"))?,
+                u8::from_str_radix(hex, 16).map_err(|_| format!("bad percent escape `%{hex}` in `{s}`"))?,
             );
             i += 3;
         } else {

@@ -46,15 +46,18 @@ impl Snapshot {
                 bytes.len()
             ));
         }
-        let u32_at =
-            |i: usize| u32::from_le_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+        let u32_at = |i: usize| u32::from_le_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
         let version = u32_at(8);
         if version != VERSION {
-            return Err(format!("serialized FMU state has format version {version}; this FMU reads version {VERSION}"));
+            return Err(format!(
+                "serialized FMU state has format version {version}; this FMU reads version {VERSION}"
+            ));
         }
         let (nv, nx) = (u32_at(12) as usize, u32_at(16) as usize);
         if nv != values || nx != states {
-            return Err(format!("serialized FMU state holds {nv} values and {nx} states; this FMU has {values} and {states}"));
+            return Err(format!(
+                "serialized FMU state holds {nv} values and {nx} states; this FMU has {values} and {states}"
+            ));
         }
         let expected = HEAD + 8 * (4 + nv + nx);
         if bytes.len() != expected {

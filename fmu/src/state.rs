@@ -53,10 +53,7 @@ pub const MASKS: &[(&str, u8)] = &[
 
 /// The mask of `function` (0 for unknown names: never allowed).
 pub fn mask(function: &str) -> u8 {
-    MASKS
-        .iter()
-        .find(|(f, _)| *f == function)
-        .map_or(0, |(_, m)| *m)
+    MASKS.iter().find(|(f, _)| *f == function).map_or(0, |(_, m)| *m)
 }
 
 /// Whether `function` may be called in `state`.

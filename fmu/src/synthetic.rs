@@ -53,9 +53,7 @@ pub fn reduced_model_of_size(n: usize) -> ReducedModel {
         base[(j, i)] = 0.25 * ka2;
     }
     let outer = |a: &Mat<f64>, b: &Mat<f64>| {
-        Mat::from_fn(n, n, |i, j| {
-            (0..4).map(|c| a[(c, i)] * b[(c, j)]).sum::<f64>()
-        })
+        Mat::from_fn(n, n, |i, j| (0..4).map(|c| a[(c, i)] * b[(c, j)]).sum::<f64>())
     };
     let contact = outer(&normal, &normal);
     let friction = outer(&tangent, &normal);
@@ -64,21 +62,18 @@ pub fn reduced_model_of_size(n: usize) -> ReducedModel {
     // Each track parameter acts on a rank-one pattern; scaled so that the nominal value adds about
     // 5 % (stiffness) or 0.1 % (damping) of the lowest modal stiffness / damping.
     let rank_one = |seed: usize, scale: f64| {
-        let v: Vec<f64> = (0..n)
-            .map(|k| pattern(seed, k) / (1.0 + k as f64))
-            .collect();
+        let v: Vec<f64> = (0..n).map(|k| pattern(seed, k) / (1.0 + k as f64)).collect();
         Mat::from_fn(n, n, |i, j| scale * v[i] * v[j])
     };
-    let stiffness_terms: Vec<(String, Mat<f64>)> =
-        std::iter::once((CONTACT_STIFFNESS.to_string(), contact))
-            .chain(names.iter().enumerate().map(|(i, name)| {
-                let nom = nominal.get(name).unwrap_or(1.0);
-                (
-                    name.to_string(),
-                    rank_one(20 + i, 0.05 * omega[0] * omega[0] / nom),
-                )
-            }))
-            .collect();
+    let stiffness_terms: Vec<(String, Mat<f64>)> = std::iter::once((CONTACT_STIFFNESS.to_string(), contact))
+        .chain(names.iter().enumerate().map(|(i, name)| {
+            let nom = nominal.get(name).unwrap_or(1.0);
+            (
+                name.to_string(),
+                rank_one(20 + i, 0.05 * omega[0] * omega[0] / nom),
+            )
+        }))
+        .collect();
     let damping_terms = dnames
         .iter()
         .enumerate()
@@ -91,11 +86,7 @@ pub fn reduced_model_of_size(n: usize) -> ReducedModel {
         mass: Mat::from_fn(n, n, |i, j| if i == j { 1.0 } else { 0.0 }),
         stiffness_base: base,
         stiffness_terms,
-        damping_base: Mat::from_fn(
-            n,
-            n,
-            |i, j| if i == j { 2.0 * 0.002 * omega[i] } else { 0.0 },
-        ),
+        damping_base: Mat::from_fn(n, n, |i, j| if i == j { 2.0 * 0.002 * omega[i] } else { 0.0 }),
         damping_terms,
         friction,
         normal_rows: normal,

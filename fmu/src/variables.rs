@@ -78,9 +78,7 @@ pub mod vr {
 }
 
 /// The tunable track parameters (names from the model vocabulary).
-pub const TRACK_PARAMETERS: [&str; 8] = [
-    "K_RV", "K_RL", "C_RV", "C_RL", "K_SV", "K_SL", "C_SV", "C_SL",
-];
+pub const TRACK_PARAMETERS: [&str; 8] = ["K_RV", "K_RL", "C_RV", "C_RL", "K_SV", "K_SL", "C_SV", "C_SL"];
 
 /// Units used by the table, with their SI base-unit exponents (kg, m, s).
 pub const UNITS: &[(&str, [i32; 3])] = &[
@@ -140,11 +138,7 @@ pub fn table(model: &ReducedModel) -> Vec<Variable> {
         "simulation time".into(),
     );
     for name in TRACK_PARAMETERS {
-        let unit = if name.starts_with("K_") {
-            "N/m"
-        } else {
-            "N.s/m"
-        };
+        let unit = if name.starts_with("K_") { "N/m" } else { "N.s/m" };
         let doc = wheelrail_solver::model::SPECS
             .iter()
             .find(|s| s.name == name)
@@ -162,8 +156,17 @@ pub fn table(model: &ReducedModel) -> Vec<Variable> {
             doc.to_string(),
         );
     }
-    push("initial_disturbance", Real, Parameter, Fixed, Some(1e-6), Some([0.0, 1e-2]), Some("m"),
-        "largest contact separation of the initial state (it excites the modes that couple at the contacts)".into());
+    push(
+        "initial_disturbance",
+        Real,
+        Parameter,
+        Fixed,
+        Some(1e-6),
+        Some([0.0, 1e-2]),
+        Some("m"),
+        "largest contact separation of the initial state (it excites the modes that couple at the contacts)"
+            .into(),
+    );
     push(
         "mu",
         Real,
@@ -266,8 +269,7 @@ pub fn table(model: &ReducedModel) -> Vec<Variable> {
         None,
         None,
         Some("m"),
-        "train_speed / frequency of the fastest-growing unstable mode (0 when none is unstable)"
-            .into(),
+        "train_speed / frequency of the fastest-growing unstable mode (0 when none is unstable)".into(),
     );
     push(
         "growth_index",
@@ -277,8 +279,7 @@ pub fn table(model: &ReducedModel) -> Vec<Variable> {
         None,
         None,
         None,
-        "integral of max(0, max Re(lambda)) over time: e-foldings gained by self-excited vibration"
-            .into(),
+        "integral of max(0, max Re(lambda)) over time: e-foldings gained by self-excited vibration".into(),
     );
     const CF: [&str; 4] = [
         "contact_force_1",
@@ -318,12 +319,7 @@ mod tests {
         assert_eq!(t.len() as u32, super::vr::COUNT);
         for (i, v) in t.iter().enumerate() {
             assert_eq!(v.vr as usize, i);
-            assert_eq!(
-                t.iter().filter(|w| w.name == v.name).count(),
-                1,
-                "{}",
-                v.name
-            );
+            assert_eq!(t.iter().filter(|w| w.name == v.name).count(), 1, "{}", v.name);
         }
         assert_eq!(t[super::vr::CONTACT_FORCE as usize].name, "contact_force_1");
         assert_eq!(t[super::vr::MU as usize].name, "mu");

@@ -371,9 +371,7 @@ fn to_xml<T: Serialize>(md: &T) -> Result<String, String> {
     let mut ser = quick_xml::se::Serializer::new(&mut body);
     ser.indent(' ', 2);
     md.serialize(ser).map_err(|e| e.to_string())?;
-    Ok(format!(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n"
-    ))
+    Ok(format!("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n"))
 }
 
 /// modelDescription.xml for `version` of the FMU built on `model`.

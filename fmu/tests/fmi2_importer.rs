@@ -33,9 +33,7 @@ fn run(inst: &wheelrail_fmu::importer::fmi2::Instance, mu: f64, steps: usize, h:
 #[test]
 fn fmpy_sequence_and_outputs() {
     let (dir, fmu) = load();
-    let inst = fmu
-        .instantiate("a", &Options::for_dir(&dir, false))
-        .unwrap();
+    let inst = fmu.instantiate("a", &Options::for_dir(&dir, false)).unwrap();
     let f = run(&inst, 0.4, 50, 1e-3);
     assert!(f.iter().all(|v| v.is_finite()));
     assert!(inst.get_integer("unstable_count").unwrap() > 0);
@@ -93,15 +91,10 @@ fn importer_variants() {
 #[test]
 fn illegal_sequences_and_bad_values_are_errors_and_reset_recovers() {
     let (dir, fmu) = load();
-    let inst = fmu
-        .instantiate("g", &Options::for_dir(&dir, false))
-        .unwrap();
+    let inst = fmu.instantiate("g", &Options::for_dir(&dir, false)).unwrap();
     assert_eq!(inst.do_step(0.0, 1e-3), 3);
     assert!(
-        inst.errors()
-            .last()
-            .unwrap()
-            .contains("Illegal call sequence"),
+        inst.errors().last().unwrap().contains("Illegal call sequence"),
         "{:?}",
         inst.errors()
     );
@@ -148,9 +141,7 @@ fn illegal_sequences_and_bad_values_are_errors_and_reset_recovers() {
 #[test]
 fn serialized_state_continues_identically_in_a_fresh_instance() {
     let (dir, fmu) = load();
-    let a = fmu
-        .instantiate("h", &Options::for_dir(&dir, false))
-        .unwrap();
+    let a = fmu.instantiate("h", &Options::for_dir(&dir, false)).unwrap();
     run(&a, 0.4, 10, 1e-3);
     let s = a.get_state().unwrap();
     let bytes = a.serialize(&s).unwrap();
@@ -162,9 +153,7 @@ fn serialized_state_continues_identically_in_a_fresh_instance() {
         t += 1e-3;
         reference.push(a.get_real("contact_force_2").unwrap());
     }
-    let b = fmu
-        .instantiate("i", &Options::for_dir(&dir, false))
-        .unwrap();
+    let b = fmu.instantiate("i", &Options::for_dir(&dir, false)).unwrap();
     let (st, s2) = b.deserialize(&bytes);
     assert_eq!(st, 0);
     assert_eq!(b.set_state(&s2), 0);
@@ -173,10 +162,7 @@ fn serialized_state_continues_identically_in_a_fresh_instance() {
     for r in &reference {
         assert_eq!(b.do_step(t, 1e-3), 0, "{:?}", b.errors());
         t += 1e-3;
-        assert_eq!(
-            b.get_real("contact_force_2").unwrap().to_bits(),
-            r.to_bits()
-        );
+        assert_eq!(b.get_real("contact_force_2").unwrap().to_bits(), r.to_bits());
     }
     // Truncated and foreign bytes are refused.
     assert_eq!(b.deserialize(&bytes[..bytes.len() - 3]).0, 3);

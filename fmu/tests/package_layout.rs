@@ -29,14 +29,9 @@ fn zip_layout_for_both_versions() {
         assert_eq!(d.model_identifier, "WheelRail");
         assert_eq!(d.token, wheelrail_fmu::instance::INSTANTIATION_TOKEN);
         let reduced =
-            wheelrail_solver::reduced::ReducedModel::load(&dir.join("resources/reduced.wrm"))
-                .unwrap();
+            wheelrail_solver::reduced::ReducedModel::load(&dir.join("resources/reduced.wrm")).unwrap();
         assert_eq!(reduced, wheelrail_fmu::synthetic::reduced_model());
-        let outputs = d
-            .variables
-            .iter()
-            .filter(|x| x.causality == "output")
-            .count();
+        let outputs = d.variables.iter().filter(|x| x.causality == "output").count();
         assert_eq!(outputs, 10);
     }
 }

@@ -51,12 +51,7 @@ fn exact_step_equals_fine_rk4() {
 }
 
 /// Log-slope of the envelope (local maxima of |y|) between t0 and t1.
-fn envelope_rate(
-    model: &wheelrail_solver::reduced::ReducedModel,
-    mu: f64,
-    t0: f64,
-    t1: f64,
-) -> f64 {
+fn envelope_rate(model: &wheelrail_solver::reduced::ReducedModel, mu: f64, t0: f64, t1: f64) -> f64 {
     let p = common::at_mu(mu);
     let mut sim = Simulator::new();
     let h = 2e-5;

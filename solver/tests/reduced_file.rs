@@ -85,9 +85,7 @@ fn points_outside_the_box_are_refused_by_name() {
     );
     let mut p = common::at_mu(0.3);
     p.wheel_load *= 2.0;
-    assert!(
-        matches!(model.evaluate(&p), Err(ReducedError::OutOfBox { name, .. }) if name == "wheel_load")
-    );
+    assert!(matches!(model.evaluate(&p), Err(ReducedError::OutOfBox { name, .. }) if name == "wheel_load"));
     let mut p = common::at_mu(0.3);
     p.rail_length = 10.0;
     assert!(
@@ -95,10 +93,7 @@ fn points_outside_the_box_are_refused_by_name() {
     );
     let mut p = common::at_mu(0.3);
     p.mu = f64::NAN;
-    assert!(matches!(
-        model.evaluate(&p),
-        Err(ReducedError::NotFinite { .. })
-    ));
+    assert!(matches!(model.evaluate(&p), Err(ReducedError::NotFinite { .. })));
 }
 
 #[test]
@@ -114,17 +109,11 @@ fn spectrum_matches_the_analytic_oscillator() {
                 .iter()
                 .map(|m| ((m.real - l.re).powi(2) + (m.imag - l.im).powi(2)).sqrt())
                 .fold(f64::INFINITY, f64::min);
-            assert!(
-                near < 1e-6 * l.norm(),
-                "mu {mu}: {l} missing, off by {near}"
-            );
+            assert!(near < 1e-6 * l.norm(), "mu {mu}: {l} missing, off by {near}");
         }
         let max_re = exact[0].re.max(exact[1].re);
         assert!((s.max_growth_rate - max_re).abs() < 1e-6 * exact[0].norm());
-        assert_eq!(
-            s.unstable_count,
-            exact.iter().filter(|l| l.re > 0.0).count()
-        );
+        assert_eq!(s.unstable_count, exact.iter().filter(|l| l.re > 0.0).count());
     }
     let mut p = common::at_mu(0.5);
     p.sliding = 0.0;

@@ -159,9 +159,8 @@ impl Fmi2 {
     pub fn instantiate(&self, name: &str, opts: &Options) -> Result<Instance<'_>, ImportError> {
         let mut log: Box<LogLines> = Box::default();
         // SAFETY: `record` takes the logger's leading parameters plus the one "%s" argument.
-        let logger = unsafe {
-            std::mem::transmute::<*const (), crate::logging::Fmi2Logger>(record as *const ())
-        };
+        let logger =
+            unsafe { std::mem::transmute::<*const (), crate::logging::Fmi2Logger>(record as *const ()) };
         let callbacks = Box::new(CallbackFunctions {
             logger: Some(logger),
             allocate_memory: None,
@@ -259,14 +258,7 @@ impl Instance<'_> {
     }
     /// Raw fmi2GetReal of value references.
     pub fn get_real_vr(&self, vr: &[Vr], out: &mut [f64]) -> c_int {
-        unsafe {
-            (self.fmu.f.fmi2GetReal)(
-                self.c,
-                vr.as_ptr(),
-                vr.len().min(out.len()),
-                out.as_mut_ptr(),
-            )
-        }
+        unsafe { (self.fmu.f.fmi2GetReal)(self.c, vr.as_ptr(), vr.len().min(out.len()), out.as_mut_ptr()) }
     }
     pub fn set_real(&self, name: &str, v: f64) -> Result<(), ImportError> {
         check(
@@ -328,12 +320,7 @@ impl Instance<'_> {
     pub fn deserialize(&self, bytes: &[u8]) -> (c_int, FmuState) {
         let mut s: C = std::ptr::null_mut();
         let st = unsafe {
-            (self.fmu.f.fmi2DeSerializeFMUstate)(
-                self.c,
-                bytes.as_ptr() as *const c_char,
-                bytes.len(),
-                &mut s,
-            )
+            (self.fmu.f.fmi2DeSerializeFMUstate)(self.c, bytes.as_ptr() as *const c_char, bytes.len(), &mut s)
         };
         (st, FmuState(s))
     }

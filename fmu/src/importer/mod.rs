@@ -115,8 +115,7 @@ pub fn parse_description(xml: &str) -> Result<Description, ImportError> {
         #[serde(rename = "$value", default)]
         items: Vec<XmlAny>,
     }
-    let root: Root =
-        quick_xml::de::from_str(xml).map_err(|e| ImportError::Description(e.to_string()))?;
+    let root: Root = quick_xml::de::from_str(xml).map_err(|e| ImportError::Description(e.to_string()))?;
     let variables = root
         .variables
         .items
@@ -165,8 +164,7 @@ pub fn unpack(fmu: &Path, dir: &Path) -> Result<Description, ImportError> {
     let file = std::fs::File::open(fmu).map_err(|e| err(e.to_string()))?;
     let mut zip = zip::ZipArchive::new(file).map_err(|e| err(e.to_string()))?;
     zip.extract(dir).map_err(|e| err(e.to_string()))?;
-    let xml = std::fs::read_to_string(dir.join("modelDescription.xml"))
-        .map_err(|e| err(e.to_string()))?;
+    let xml = std::fs::read_to_string(dir.join("modelDescription.xml")).map_err(|e| err(e.to_string()))?;
     parse_description(&xml)
 }
 

@@ -9,10 +9,7 @@ use wheelrail_fmu::{build_fmu, FmiVersion};
 /// `target/<profile>/libwheelrail_fmu.so`.
 pub fn library() -> PathBuf {
     let exe = std::env::current_exe().expect("test executable path");
-    let dir = exe
-        .parent()
-        .and_then(|d| d.parent())
-        .expect("target/<profile>");
+    let dir = exe.parent().and_then(|d| d.parent()).expect("target/<profile>");
     dir.join("libwheelrail_fmu.so")
 }
 

@@ -12,11 +12,6 @@ pub fn mul(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
     c
 }
 
-/// `aᵀ · b`.
-pub fn mul_tn(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
-    mul(a.transpose(), b)
-}
-
 /// `y += alpha · x` (same shapes).
 pub fn axpy(y: &mut Mat<f64>, alpha: f64, x: &Mat<f64>) {
     for j in 0..y.ncols() {

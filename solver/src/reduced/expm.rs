@@ -59,19 +59,11 @@ pub fn expm(a: MatRef<'_, f64>) -> Option<Mat<f64>> {
     let b = &B13;
     let inner_u = combo(n, &[(b[13], &a6), (b[11], &a4), (b[9], &a2)], 0.0);
     let u_even = mul(a6.as_ref(), inner_u.as_ref());
-    let u_sum = combo(
-        n,
-        &[(1.0, &u_even), (b[7], &a6), (b[5], &a4), (b[3], &a2)],
-        b[1],
-    );
+    let u_sum = combo(n, &[(1.0, &u_even), (b[7], &a6), (b[5], &a4), (b[3], &a2)], b[1]);
     let u = mul(a.as_ref(), u_sum.as_ref());
     let inner_v = combo(n, &[(b[12], &a6), (b[10], &a4), (b[8], &a2)], 0.0);
     let v_even = mul(a6.as_ref(), inner_v.as_ref());
-    let v = combo(
-        n,
-        &[(1.0, &v_even), (b[6], &a6), (b[4], &a4), (b[2], &a2)],
-        b[0],
-    );
+    let v = combo(n, &[(1.0, &v_even), (b[6], &a6), (b[4], &a4), (b[2], &a2)], b[0]);
     let p = combo(n, &[(1.0, &v), (1.0, &u)], 0.0);
     let q = combo(n, &[(1.0, &v), (-1.0, &u)], 0.0);
     let mut r = Lu::new(q.as_ref())?.solve(p.as_ref());
@@ -106,9 +98,7 @@ mod tests {
         let a = Mat::from_fn(2, 2, |i, j| if (i, j) == (0, 1) { 1.0 } else { 0.0 });
         let e = expm(a.as_ref()).expect("finite");
         assert!(
-            (e[(0, 1)] - 1.0).abs() < 1e-15
-                && (e[(0, 0)] - 1.0).abs() < 1e-15
-                && e[(1, 0)].abs() < 1e-15
+            (e[(0, 1)] - 1.0).abs() < 1e-15 && (e[(0, 0)] - 1.0).abs() < 1e-15 && e[(1, 0)].abs() < 1e-15
         );
     }
 }

@@ -59,11 +59,7 @@ impl ReducedModel {
         let header = Header {
             size: self.size(),
             contacts: self.contacts(),
-            stiffness_terms: self
-                .stiffness_terms
-                .iter()
-                .map(|(n, _)| n.clone())
-                .collect(),
+            stiffness_terms: self.stiffness_terms.iter().map(|(n, _)| n.clone()).collect(),
             damping_terms: self.damping_terms.iter().map(|(n, _)| n.clone()).collect(),
             nominal: SPECS
                 .iter()
@@ -79,11 +75,7 @@ impl ReducedModel {
         };
         let json = serde_json::to_vec(&header).unwrap_or_default();
         let mut out = Vec::with_capacity(
-            20 + json.len()
-                + 8 * arrays
-                    .iter()
-                    .map(|(_, m)| m.nrows() * m.ncols())
-                    .sum::<usize>(),
+            20 + json.len() + 8 * arrays.iter().map(|(_, m)| m.nrows() * m.ncols()).sum::<usize>(),
         );
         out.extend_from_slice(FILE_MAGIC);
         out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
@@ -131,9 +123,7 @@ impl ReducedModel {
             .map_err(|e| ReducedError::Header(e.to_string()))?;
         let mut total = data_start;
         for (_, r, c) in &header.arrays {
-            let count = (*r as u64)
-                .checked_mul(*c as u64)
-                .and_then(|x| x.checked_mul(8));
+            let count = (*r as u64).checked_mul(*c as u64).and_then(|x| x.checked_mul(8));
             total = count
                 .and_then(|x| total.checked_add(x))
                 .ok_or_else(|| ReducedError::Header("array sizes overflow".into()))?;

@@ -40,8 +40,7 @@ pub fn isolated<T: Send>(f: impl FnOnce() -> T + Send) -> T {
     let mut tid = 0u64;
     // SAFETY: `trampoline` takes ownership of `arg`; the thread is joined before `out` is read,
     // so the borrow inside the job does not outlive this frame.
-    let created =
-        unsafe { pthread_create(&mut tid, std::ptr::null(), trampoline, arg as *mut c_void) } == 0;
+    let created = unsafe { pthread_create(&mut tid, std::ptr::null(), trampoline, arg as *mut c_void) } == 0;
     if created {
         // SAFETY: `tid` is a joinable thread created above.
         unsafe { pthread_join(tid, std::ptr::null_mut()) };

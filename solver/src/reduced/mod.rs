@@ -67,7 +67,9 @@ pub enum ReducedError {
     Io { path: String, message: String },
     #[error("not a reduced-model file: the first bytes are not the magic {expected:?}")]
     BadMagic { expected: String },
-    #[error("reduced-model file format version {found} is not supported (this build reads version {supported})")]
+    #[error(
+        "reduced-model file format version {found} is not supported (this build reads version {supported})"
+    )]
     UnsupportedVersion { found: u32, supported: u32 },
     #[error("reduced-model file is truncated or padded: {expected} bytes expected, {found} found")]
     Size { expected: u64, found: u64 },
@@ -126,18 +128,21 @@ impl ReducedModel {
                 basis.nrows()
             )));
         }
-        let proj = |a: &crate::system::Csc| project::project(a, basis);
-        let terms = |t: &[(String, crate::system::Csc)]| -> Vec<(String, Mat<f64>)> {
-            t.iter().map(|(name, m)| (name.clone(), proj(m))).collect()
+        let proj = |a: &crate::system::Csc| -> Result<Mat<f64>, ReducedError> {
+            crate::stability::projection::project(a, basis, faer::Par::Seq)
+                .map_err(|e| ReducedError::Shape(e.to_string()))
+        };
+        let terms = |t: &[(String, crate::system::Csc)]| -> Result<Vec<(String, Mat<f64>)>, ReducedError> {
+            t.iter().map(|(name, m)| Ok((name.clone(), proj(m)?))).collect()
         };
         let (normal_rows, tangent_rows) = project::contact_rows(&system.contacts, basis)?;
         let mut model = ReducedModel {
-            mass: proj(&system.mass),
-            stiffness_base: proj(&system.stiffness.base),
-            stiffness_terms: terms(&system.stiffness.terms),
-            damping_base: proj(&system.damping.base),
-            damping_terms: terms(&system.damping.terms),
-            friction: proj(&system.friction),
+            mass: proj(&system.mass)?,
+            stiffness_base: proj(&system.stiffness.base)?,
+            stiffness_terms: terms(&system.stiffness.terms)?,
+            damping_base: proj(&system.damping.base)?,
+            damping_terms: terms(&system.damping.terms)?,
+            friction: proj(&system.friction)?,
             normal_rows,
             tangent_rows,
             nominal: params.clone(),
@@ -193,9 +198,7 @@ impl ReducedModel {
             square(name, m)?;
         }
         let nc = self.normal_rows.nrows();
-        if self.normal_rows.ncols() != n
-            || self.tangent_rows.nrows() != nc
-            || self.tangent_rows.ncols() != n
+        if self.normal_rows.ncols() != n || self.tangent_rows.nrows() != nc || self.tangent_rows.ncols() != n
         {
             return Err(ReducedError::Shape(format!(
                 "contact rows are {}×{} and {}×{}, expected c×{n}",
@@ -220,15 +223,14 @@ impl ReducedModel {
     /// The stiffness (friction included) and damping matrices at `point`, after checking the point.
     pub(crate) fn point_matrices(&self, point: &Parameters) -> Result<PointMatrices, ReducedError> {
         self.param_box.check(point, &self.nominal)?;
-        let affine =
-            |base: &Mat<f64>, terms: &[(String, Mat<f64>)]| -> Result<Mat<f64>, ReducedError> {
-                let mut m = base.clone();
-                for (name, t) in terms {
-                    let c = Self::coefficient(name, point)?;
-                    dense::axpy(&mut m, c, t);
-                }
-                Ok(m)
-            };
+        let affine = |base: &Mat<f64>, terms: &[(String, Mat<f64>)]| -> Result<Mat<f64>, ReducedError> {
+            let mut m = base.clone();
+            for (name, t) in terms {
+                let c = Self::coefficient(name, point)?;
+                dense::axpy(&mut m, c, t);
+            }
+            Ok(m)
+        };
         let k_h = crate::contact::contact_stiffness(point);
         let mu_eff = if point.sliding != 0.0 { point.mu } else { 0.0 };
         let mut k = affine(&self.stiffness_base, &self.stiffness_terms)?;

@@ -91,10 +91,7 @@ pub(crate) fn spectrum_of(
         .iter()
         .map(|m| m.effective_damping_ratio)
         .fold(f64::INFINITY, f64::min);
-    let max_re = modes
-        .iter()
-        .map(|m| m.real)
-        .fold(f64::NEG_INFINITY, f64::max);
+    let max_re = modes.iter().map(|m| m.real).fold(f64::NEG_INFINITY, f64::max);
     let unstable_count = modes.iter().filter(|m| m.unstable).count();
     let dominant = modes
         .iter()
