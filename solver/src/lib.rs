@@ -9,5 +9,6 @@ pub mod mesh;
 pub mod modal;
 pub mod model;
 pub mod mtx;
+pub mod reduced;
 pub mod stability;
 pub mod system;
