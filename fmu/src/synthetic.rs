@@ -95,6 +95,7 @@ pub fn reduced_model_of_size(n: usize) -> ReducedModel {
         param_box: ParamBox::default(),
         band_hz: [nominal.band_lo_hz, nominal.band_hi_hz],
         basis: format!("synthetic: {n} modal coordinates, 40 Hz to 2 kHz (test model)"),
+        basis_labels: Vec::new(),
     };
     model.param_box = ParamBox::default_for(&model.coefficient_names(), &nominal);
     model

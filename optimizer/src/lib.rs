@@ -5,6 +5,7 @@
 //! model and FMUs plug in through it ([`fd::FiniteDifferenceModel`] gives a black box its
 //! sensitivities). [`toys`] holds small models with known answers for tests and examples.
 
+pub mod adapters;
 pub mod fd;
 pub mod model;
 pub mod optimize;

@@ -21,7 +21,9 @@ fn m_orthonormal_random(m: &wheelrail_solver::modal::Csc, n: usize, k: usize) ->
     let g = project(m, b.as_ref(), Par::Seq).unwrap();
     let eig = g.self_adjoint_eigen(faer::Side::Lower).unwrap();
     let (q, s) = (eig.U(), eig.S());
-    let inv_sqrt = Mat::from_fn(k, k, |i, j| (0..k).map(|l| q[(i, l)] * q[(j, l)] / s[l].sqrt()).sum::<f64>());
+    let inv_sqrt = Mat::from_fn(k, k, |i, j| {
+        (0..k).map(|l| q[(i, l)] * q[(j, l)] / s[l].sqrt()).sum::<f64>()
+    });
     b = &b * &inv_sqrt;
     b
 }
@@ -38,16 +40,32 @@ fn structured_projection_equals_generic_projection() {
         let err = (a - b).norm_max() / scale;
         assert!(err < 1e-9, "{what}: relative difference {err:.2e}");
     };
-    close(&proj.mass, &project(&system.mass, basis.as_ref(), Par::Seq).unwrap(), "mass");
-    close(&proj.stiffness_base, &project(&system.stiffness.base, basis.as_ref(), Par::Seq).unwrap(), "solids");
+    close(
+        &proj.mass,
+        &project(&system.mass, basis.as_ref(), Par::Seq).unwrap(),
+        "mass",
+    );
+    close(
+        &proj.stiffness_base,
+        &project(&system.stiffness.base, basis.as_ref(), Par::Seq).unwrap(),
+        "solids",
+    );
     for ((name, p), (_, a)) in proj.stiffness_terms.iter().zip(&system.stiffness.terms) {
         close(p, &project(a, basis.as_ref(), Par::Seq).unwrap(), name);
     }
     for ((name, p), (_, a)) in proj.damping_terms.iter().zip(&system.damping.terms) {
         close(p, &project(a, basis.as_ref(), Par::Seq).unwrap(), name);
     }
-    close(&proj.damping_base, &project(&system.damping.base, basis.as_ref(), Par::Seq).unwrap(), "Rayleigh");
-    close(&proj.friction, &project(&system.friction, basis.as_ref(), Par::Seq).unwrap(), "friction");
+    close(
+        &proj.damping_base,
+        &project(&system.damping.base, basis.as_ref(), Par::Seq).unwrap(),
+        "Rayleigh",
+    );
+    close(
+        &proj.friction,
+        &project(&system.friction, basis.as_ref(), Par::Seq).unwrap(),
+        "friction",
+    );
 }
 
 /// The rail deflection of the FE track against the beam on an elastic foundation with the
@@ -66,7 +84,10 @@ fn rail_deflection_matches_beam_on_elastic_foundation() {
     let ei = p.E * wheelrail_solver::model::rail60::RAIL_I_VERTICAL;
     let beta = (k / (4.0 * ei)).powf(0.25);
     let w_beam = p.wheel_load * beta / (2.0 * k) * 1e3;
-    assert!((w_fe - w_beam).abs() / w_beam < 0.15, "FE {w_fe:.3} mm, beam {w_beam:.3} mm");
+    assert!(
+        (w_fe - w_beam).abs() / w_beam < 0.15,
+        "FE {w_fe:.3} mm, beam {w_beam:.3} mm"
+    );
     // Stiffer fasteners deflect less.
     let mut stiff = model.clone();
     stiff.set("K_RV", 2.0 * p.K_RV).unwrap();

@@ -4,10 +4,10 @@ use super::args::AnalyzeArgs;
 use super::model_cmd::load_model;
 use super::output::{progress_printer, write_json};
 use super::{CliError, CliResult};
-use wheelrail_solver::analysis::sensitivity::SENSITIVITY_PARAMETERS;
 use wheelrail_solver::analysis::{analyze_matrices, analyze_model, AnalysisOptions, AnalysisReport};
 use wheelrail_solver::model::Model;
 use wheelrail_solver::mtx::read_matrices;
+use wheelrail_solver::reduced::sensitivity::SENSITIVITY_PARAMETERS;
 
 /// Applies `--band LO:HI` to the model.
 pub fn apply_band(model: &mut Model, band: Option<&str>) -> Result<(), CliError> {

@@ -25,6 +25,80 @@ pub enum Command {
     Modes(ModesArgs),
     /// Export the built-in model's matrices (Matrix Market).
     Export(ExportArgs),
+    /// Build the parametric reduced model from a full analysis and save it.
+    Reduce(ReduceArgs),
+    /// The parameter value at which a mode in the band first becomes unstable.
+    Threshold(ThresholdArgs),
+    /// Evaluate the reduced model along one parameter (or over two) with mode tracking.
+    Sweep(SweepArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct ReduceArgs {
+    #[command(flatten)]
+    pub source: ModelSource,
+    /// Reduced-model file to write.
+    #[arg(long, value_name = "FILE", default_value = "out/reduced.wrm")]
+    pub out: PathBuf,
+}
+
+#[derive(Args, Debug)]
+pub struct ThresholdArgs {
+    #[command(flatten)]
+    pub source: ModelSource,
+    /// Parameter to vary (e.g. mu, K_RV).
+    #[arg(long)]
+    pub param: String,
+    #[arg(long)]
+    pub from: Option<f64>,
+    #[arg(long)]
+    pub to: Option<f64>,
+    /// User matrices instead of the built-in model (the parameter must be mu).
+    #[arg(long, value_name = "DIR")]
+    pub matrices: Option<PathBuf>,
+    /// Reduced-model file (from `wheelrail reduce`); built from the model when omitted.
+    #[arg(long, value_name = "FILE")]
+    pub reduced: Option<PathBuf>,
+    #[arg(long, value_name = "LO:HI")]
+    pub band: Option<String>,
+    #[arg(long, value_name = "FILE|-")]
+    pub json: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub source: ModelSource,
+    #[arg(long)]
+    pub param: String,
+    #[arg(long)]
+    pub from: f64,
+    #[arg(long)]
+    pub to: f64,
+    #[arg(long, default_value_t = 21)]
+    pub steps: usize,
+    /// Logarithmic spacing.
+    #[arg(long)]
+    pub log: bool,
+    /// Second parameter: a two-parameter stability chart.
+    #[arg(long)]
+    pub param2: Option<String>,
+    #[arg(long)]
+    pub from2: Option<f64>,
+    #[arg(long)]
+    pub to2: Option<f64>,
+    #[arg(long)]
+    pub steps2: Option<usize>,
+    #[arg(long)]
+    pub log2: bool,
+    #[arg(long, value_name = "FILE")]
+    pub reduced: Option<PathBuf>,
+    /// CSV output (stdout when omitted).
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Plot (.svg or .png).
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]

@@ -7,6 +7,9 @@ mod export_cmd;
 mod model_cmd;
 mod modes_cmd;
 mod output;
+mod plots;
+mod reduced_source;
+mod study_cmds;
 
 use clap::Parser;
 
@@ -64,5 +67,8 @@ fn dispatch(cli: args::Cli) -> CliResult {
         args::Command::Analyze(a) => analyze_cmd::run(a),
         args::Command::Modes(a) => modes_cmd::run(a),
         args::Command::Export(a) => export_cmd::run(a),
+        args::Command::Reduce(a) => study_cmds::reduce(a),
+        args::Command::Threshold(a) => study_cmds::threshold(a),
+        args::Command::Sweep(a) => study_cmds::sweep_cmd(a),
     }
 }

@@ -31,6 +31,10 @@ pub fn rail_deflection_mm(system: &System, p: &Parameters) -> Result<f64, ModalE
     let mut u = rail_load_pattern(system);
     u *= faer::Scale(p.wheel_load);
     factor.solve_in_place(u.as_mut())?;
-    let worst = system.contacts.iter().map(|c| -u[(c.rail_dofs[2], 0)]).fold(f64::MIN, f64::max);
+    let worst = system
+        .contacts
+        .iter()
+        .map(|c| -u[(c.rail_dofs[2], 0)])
+        .fold(f64::MIN, f64::max);
     Ok(worst * 1e3)
 }

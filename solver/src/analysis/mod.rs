@@ -7,10 +7,10 @@ pub mod coefficients;
 pub mod deflection;
 pub mod labels;
 pub mod projector;
+pub mod reduce;
 pub mod report;
-pub mod sensitivity;
 
-pub use projector::{project_structured, ProjectedSystem};
+pub use projector::project_structured;
 pub use report::{AnalysisReport, BasisReport, ModeReport};
 
 use crate::assembly::{build_system, BuildError};
@@ -53,7 +53,7 @@ pub struct ModelAnalysis {
     /// Basis [Φ | Ψ] (n × m) and the real-mode eigenvalues ω² of Φ.
     pub basis: Mat<f64>,
     pub omega2: Vec<f64>,
-    pub projected: ProjectedSystem,
+    pub projected: crate::reduced::ReducedModel,
     pub complex: ComplexModes,
 }
 
@@ -111,11 +111,14 @@ pub fn analyze_model(model: &Model, opts: &AnalysisOptions<'_>) -> Result<ModelA
     };
     lap(&mut timings, "static_correction", &mut clock);
     let projected = project_structured(&system, basis.as_ref(), &modes.omega2, p);
-    let (mr, cr, kr) = projected.at(p);
+    let point = projected
+        .point_matrices_unchecked(p)
+        .map_err(|e| AnalysisError::Other(e.to_string()))?;
+    let cr = point.c.clone();
     let reduced = crate::stability::ReducedSystem {
-        m: mr,
-        c: cr.clone(),
-        k: kr,
+        m: projected.mass.clone(),
+        c: point.c,
+        k: point.k,
         kf: Mat::zeros(basis.ncols(), basis.ncols()),
     };
     lap(&mut timings, "projection", &mut clock);
@@ -162,8 +165,14 @@ pub fn analyze_model(model: &Model, opts: &AnalysisOptions<'_>) -> Result<ModelA
                 real: mode.real,
                 condition: mode.condition,
             };
-            let sens =
-                sensitivity::mode_sensitivities(&projected, p, &eigen, &complex.all_lambda, &cr, &names);
+            let sens = crate::reduced::sensitivity::mode_sensitivities(
+                &projected,
+                p,
+                &eigen,
+                &complex.all_lambda,
+                &cr,
+                &names,
+            );
             attach_sensitivities(&mut r, sens);
         }
         mode_reports.push(r);

@@ -10,30 +10,15 @@
 //!   columns of Ψ are projected directly ($B^\top(K_0\Psi)$);
 //! * mass: $B^\top M B = I$; Rayleigh damping of the solids $B^\top C_0 B = \beta\, B^\top K_0 B$.
 //!
-//! The result is the affine reduced model: every matrix of the system projected once.
+//! The result is the affine reduced model ([`ReducedModel`]): every matrix projected once.
 
 use super::coefficients::coefficient;
 use crate::model::Parameters;
+use crate::reduced::{ParamBox, ReducedModel};
 use crate::system::{Csc, System, CONTACT_STIFFNESS};
 use faer::linalg::matmul::matmul;
 use faer::sparse::linalg::matmul::sparse_dense_matmul;
 use faer::{Accum, Mat, MatRef, Par};
-
-/// The system projected onto a basis: every affine piece separately (m × m each).
-#[derive(Clone, Debug)]
-pub struct ProjectedSystem {
-    pub mass: Mat<f64>,
-    pub stiffness_base: Mat<f64>,
-    /// (coefficient name, projected matrix per unit) — parameters and [`CONTACT_STIFFNESS`].
-    pub stiffness_terms: Vec<(String, Mat<f64>)>,
-    pub damping_base: Mat<f64>,
-    pub damping_terms: Vec<(String, Mat<f64>)>,
-    /// Friction per unit μ k_H.
-    pub friction: Mat<f64>,
-    /// Rows $g_c$ and $h_c$ per contact (4 × m each).
-    pub normal_rows: Mat<f64>,
-    pub tangent_rows: Mat<f64>,
-}
 
 fn spring_projection(system: &System, basis: MatRef<'_, f64>, name: &str) -> Mat<f64> {
     let springs: Vec<_> = system
@@ -103,7 +88,7 @@ pub fn project_structured(
     basis: MatRef<'_, f64>,
     omega2: &[f64],
     p0: &Parameters,
-) -> ProjectedSystem {
+) -> ReducedModel {
     let m = basis.ncols();
     let nm = omega2.len();
     let mut stiffness_terms = Vec::new();
@@ -160,7 +145,7 @@ pub fn project_structured(
     }
     let beta = 2.0 * p0.steel_damping_ratio / (2.0 * std::f64::consts::PI * p0.steel_damping_ref_hz);
     let damping_base = Mat::from_fn(m, m, |i, j| beta * k0[(i, j)]);
-    ProjectedSystem {
+    let mut model = ReducedModel {
         mass: Mat::identity(m, m),
         stiffness_base: k0,
         stiffness_terms,
@@ -169,22 +154,16 @@ pub fn project_structured(
         friction: gram(h.as_ref(), g.as_ref()),
         normal_rows: g,
         tangent_rows: h,
-    }
-}
-
-impl ProjectedSystem {
-    /// Reduced (M, C, K − K_f) at `p`.
-    pub fn at(&self, p: &Parameters) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
-        let mut k = self.stiffness_base.clone();
-        for (name, t) in &self.stiffness_terms {
-            k += coefficient(p, name).unwrap_or(0.0) * t;
-        }
-        let mut c = self.damping_base.clone();
-        for (name, t) in &self.damping_terms {
-            c += coefficient(p, name).unwrap_or(0.0) * t;
-        }
-        let scale = super::coefficients::effective_mu(p) * crate::contact::contact_stiffness(p);
-        k -= scale * &self.friction;
-        (self.mass.clone(), c, k)
-    }
+        nominal: p0.clone(),
+        param_box: ParamBox::default(),
+        band_hz: [p0.band_lo_hz, p0.band_hi_hz],
+        basis_labels: Vec::new(),
+        basis: format!(
+            "{nm} real modes below {} Hz + {} static corrections",
+            p0.basis_hz,
+            m - nm
+        ),
+    };
+    model.param_box = ParamBox::default_for(&model.coefficient_names(), p0);
+    model
 }

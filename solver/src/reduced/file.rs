@@ -26,6 +26,8 @@ struct Header {
     param_box: ParamBox,
     band_hz: [f64; 2],
     basis: String,
+    #[serde(default)]
+    basis_labels: Vec<String>,
     /// (name, rows, cols) of every array, in file order.
     arrays: Vec<(String, usize, usize)>,
 }
@@ -68,6 +70,7 @@ impl ReducedModel {
             param_box: self.param_box.clone(),
             band_hz: self.band_hz,
             basis: self.basis.clone(),
+            basis_labels: self.basis_labels.clone(),
             arrays: arrays
                 .iter()
                 .map(|(n, m)| (n.clone(), m.nrows(), m.ncols()))
@@ -176,6 +179,7 @@ impl ReducedModel {
             param_box: header.param_box,
             band_hz: header.band_hz,
             basis: header.basis,
+            basis_labels: header.basis_labels,
         };
         if model.size() != header.size || model.contacts() != header.contacts {
             return Err(ReducedError::Header(

@@ -24,6 +24,8 @@ mod file;
 mod isolate;
 mod params;
 mod project;
+pub mod select;
+pub mod sensitivity;
 mod spectrum;
 
 pub use dynamics::{Discretization, Simulator, StateSpace};
@@ -101,10 +103,13 @@ pub struct ReducedModel {
     pub band_hz: [f64; 2],
     /// What the basis is (e.g. "48 real modes below 2400 Hz + 4 static corrections").
     pub basis: String,
+    /// Dominant part and direction of each basis vector (e.g. "wheel 2 lateral"); empty when
+    /// unknown. A reduced mode is labelled by its largest generalized coordinate.
+    pub basis_labels: Vec<String>,
 }
 
 /// The matrices of one parameter point.
-pub(crate) struct PointMatrices {
+pub struct PointMatrices {
     /// $K_r(p) - \mu_{eff} k_H F_r$.
     pub k: Mat<f64>,
     pub c: Mat<f64>,
@@ -149,6 +154,7 @@ impl ReducedModel {
             param_box: ParamBox::default(),
             band_hz: [params.band_lo_hz, params.band_hi_hz],
             basis: description.to_string(),
+            basis_labels: Vec::new(),
         };
         model.param_box = ParamBox::default_for(&model.coefficient_names(), params);
         model.check_shapes()?;
@@ -221,8 +227,13 @@ impl ReducedModel {
     }
 
     /// The stiffness (friction included) and damping matrices at `point`, after checking the point.
-    pub(crate) fn point_matrices(&self, point: &Parameters) -> Result<PointMatrices, ReducedError> {
+    pub fn point_matrices(&self, point: &Parameters) -> Result<PointMatrices, ReducedError> {
         self.param_box.check(point, &self.nominal)?;
+        self.point_matrices_unchecked(point)
+    }
+
+    /// As [`ReducedModel::point_matrices`] without the box check (for the full-basis analysis).
+    pub fn point_matrices_unchecked(&self, point: &Parameters) -> Result<PointMatrices, ReducedError> {
         let affine = |base: &Mat<f64>, terms: &[(String, Mat<f64>)]| -> Result<Mat<f64>, ReducedError> {
             let mut m = base.clone();
             for (name, t) in terms {

@@ -42,6 +42,7 @@ pub fn oscillator() -> ReducedModel {
         param_box: ParamBox::default(),
         band_hz: [0.0, 5000.0],
         basis: "2-DOF mode-coupling oscillator".into(),
+        basis_labels: Vec::new(),
     };
     model.param_box = ParamBox::default_for(&model.coefficient_names(), &nominal);
     // The K_RV term shifts the stiffness by K_RV·1e-3: subtract the nominal share from the base.

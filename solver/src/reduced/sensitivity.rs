@@ -6,8 +6,8 @@
 //! its projected term; μ through $-k_H F_r$; `wheel_load` through the Hertz stiffness,
 //! $k_H \propto N^{1/3}$, so $\partial K_r/\partial w = (k_H/3w)(P_c - \mu F_r)$.
 
-use super::coefficients::effective_mu;
-use super::projector::ProjectedSystem;
+use super::ReducedModel;
+use crate::analysis::coefficients::effective_mu;
 use crate::contact::contact_stiffness;
 use crate::model::Parameters;
 use crate::stability::{sensitivity_dense, DenseDerivative, QepEigen, Sensitivity, SensitivityOptions};
@@ -30,7 +30,7 @@ pub const SENSITIVITY_PARAMETERS: [&str; 10] = [
 
 /// ∂C_r/∂p and ∂K_r/∂p for the parameter `name`, or None if the model does not depend on it.
 pub fn reduced_derivative(
-    proj: &ProjectedSystem,
+    proj: &ReducedModel,
     p: &Parameters,
     name: &str,
 ) -> Option<(Option<Mat<f64>>, Option<Mat<f64>>)> {
@@ -62,7 +62,7 @@ pub fn reduced_derivative(
 
 /// dλ/dp of one reduced eigentriple for each parameter in `names` (None: no dependence).
 pub fn mode_sensitivities(
-    proj: &ProjectedSystem,
+    proj: &ReducedModel,
     p: &Parameters,
     eigen: &QepEigen,
     all: &[c64],

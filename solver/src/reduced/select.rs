@@ -1,0 +1,130 @@
+//! Basis selection: a reduced model on a subset of the basis vectors of a larger one, chosen by
+//! their participation at the contacts, and its detailed evaluation (left/right vectors, labels,
+//! sensitivities).
+//!
+//! With an M-orthonormal basis, the contact flexibility a basis vector j contributes at the
+//! contacts is $p_j = \sum_c (g_{cj}^2 + h_{cj}^2)/\omega_j^2$ (g, h the normal and sliding rows).
+//! Vectors with negligible $p_j$ neither feel the contact springs nor the friction, so they
+//! keep their frictionless, damped eigenvalues and cannot become unstable; the modes that can are
+//! spanned by the rest.
+
+use super::sensitivity::mode_sensitivities;
+use super::{ReducedError, ReducedModel};
+use crate::model::Parameters;
+use crate::stability::{effective_damping_ratio, is_unstable, solve_qep, QepEigen, Sensitivity};
+use faer::{c64, Mat};
+use std::f64::consts::PI;
+
+/// A mode of the reduced model with what the optimizer and the sweeps need.
+#[derive(Clone, Debug)]
+pub struct DetailedMode {
+    pub eigen: QepEigen,
+    pub frequency_hz: f64,
+    pub effective_damping_ratio: f64,
+    pub unstable: bool,
+    pub label: String,
+    /// dλ/dp per requested parameter (None: the model does not depend on it).
+    pub sensitivities: Vec<(String, Option<Sensitivity>)>,
+}
+
+impl ReducedModel {
+    /// The reduced model on the basis vectors `columns` (indices into this model's basis).
+    pub fn select_columns(&self, columns: &[usize]) -> ReducedModel {
+        let sub =
+            |a: &Mat<f64>| Mat::from_fn(columns.len(), columns.len(), |i, j| a[(columns[i], columns[j])]);
+        let rows = |a: &Mat<f64>| Mat::from_fn(a.nrows(), columns.len(), |i, j| a[(i, columns[j])]);
+        let terms = |t: &[(String, Mat<f64>)]| t.iter().map(|(n, m)| (n.clone(), sub(m))).collect();
+        ReducedModel {
+            mass: sub(&self.mass),
+            stiffness_base: sub(&self.stiffness_base),
+            stiffness_terms: terms(&self.stiffness_terms),
+            damping_base: sub(&self.damping_base),
+            damping_terms: terms(&self.damping_terms),
+            friction: sub(&self.friction),
+            normal_rows: rows(&self.normal_rows),
+            tangent_rows: rows(&self.tangent_rows),
+            nominal: self.nominal.clone(),
+            param_box: self.param_box.clone(),
+            band_hz: self.band_hz,
+            basis: format!(
+                "{} of [{}], selected by contact participation",
+                columns.len(),
+                self.basis
+            ),
+            basis_labels: columns
+                .iter()
+                .filter_map(|&j| self.basis_labels.get(j).cloned())
+                .collect(),
+        }
+    }
+
+    /// Contact participation $p_j$ of every basis vector (see the module doc), with ω_j² the
+    /// diagonal of the nominal reduced stiffness.
+    pub fn contact_participation(&self) -> Result<Vec<f64>, ReducedError> {
+        let k = self.point_matrices_unchecked(&self.nominal)?.k;
+        Ok((0..self.size())
+            .map(|j| {
+                let w2 = k[(j, j)].abs().max(1e-30);
+                let s: f64 = (0..self.contacts())
+                    .map(|c| self.normal_rows[(c, j)].powi(2) + self.tangent_rows[(c, j)].powi(2))
+                    .sum();
+                s / w2
+            })
+            .collect())
+    }
+
+    /// The vectors whose participation is at least `rel_tol` times the largest.
+    pub fn participating_columns(&self, rel_tol: f64) -> Result<Vec<usize>, ReducedError> {
+        let p = self.contact_participation()?;
+        let max = p.iter().cloned().fold(0.0, f64::max);
+        Ok((0..p.len()).filter(|&j| p[j] >= rel_tol * max).collect())
+    }
+
+    /// Modes in the band at `point` with left/right vectors, labels and dλ/dp for `names`.
+    pub fn evaluate_detailed(
+        &self,
+        point: &Parameters,
+        names: &[&str],
+    ) -> Result<Vec<DetailedMode>, ReducedError> {
+        let pm = self.point_matrices(point)?;
+        let eig = solve_qep(self.mass.as_ref(), pm.c.as_ref(), pm.k.as_ref())
+            .map_err(|e| ReducedError::Eigen(e.to_string()))?;
+        let all: Vec<c64> = eig.iter().map(|e| e.lambda).collect();
+        let mut out: Vec<DetailedMode> = eig
+            .into_iter()
+            .filter(|e| {
+                let f = e.lambda.im / (2.0 * PI);
+                !e.real && f >= self.band_hz[0] && f <= self.band_hz[1]
+            })
+            .map(|e| {
+                let sensitivities = mode_sensitivities(self, point, &e, &all, &pm.c, names);
+                let label = self.label_of(&e.x);
+                DetailedMode {
+                    frequency_hz: e.lambda.im / (2.0 * PI),
+                    effective_damping_ratio: effective_damping_ratio(e.lambda),
+                    unstable: is_unstable(e.lambda),
+                    label,
+                    sensitivities,
+                    eigen: e,
+                }
+            })
+            .collect();
+        out.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+        Ok(out)
+    }
+
+    /// Label of the basis vector with the largest share of a reduced eigenvector.
+    pub fn label_of(&self, x: &faer::Col<c64>) -> String {
+        let (j, _) = (0..x.nrows()).fold((0, 0.0), |b, j| {
+            if x[j].norm_sqr() > b.1 {
+                (j, x[j].norm_sqr())
+            } else {
+                b
+            }
+        });
+        self.basis_labels
+            .get(j)
+            .cloned()
+            .unwrap_or_else(|| format!("basis vector {}", j + 1))
+    }
+}
