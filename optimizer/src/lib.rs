@@ -7,6 +7,7 @@
 
 pub mod adapters;
 pub mod fd;
+pub mod full_model;
 pub mod model;
 pub mod optimize;
 pub mod sweep;

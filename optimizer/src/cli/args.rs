@@ -31,6 +31,51 @@ pub enum Command {
     Threshold(ThresholdArgs),
     /// Evaluate the reduced model along one parameter (or over two) with mode tracking.
     Sweep(SweepArgs),
+    /// Minimax design of fastener stiffness and damping (clarabel trust-region SQP).
+    Optimize(OptimizeArgs),
+    /// Package the model as an FMI 2.0 or 3.0 Co-Simulation FMU.
+    Fmu(FmuArgs),
+    /// The main job: analysis, friction threshold, the paper's sweeps, optimization and both FMUs.
+    Study(StudyArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct OptimizeArgs {
+    #[command(flatten)]
+    pub source: ModelSource,
+    /// Problem file (TOML); the built-in default problem when omitted.
+    #[arg(long, value_name = "FILE")]
+    pub problem: Option<PathBuf>,
+    #[arg(long, value_name = "FILE")]
+    pub reduced: Option<PathBuf>,
+    #[arg(long, value_name = "FILE|-")]
+    pub json: Option<PathBuf>,
+    /// Skip the confirmation of the optimum with the full model.
+    #[arg(long)]
+    pub no_full_check: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct FmuArgs {
+    #[command(flatten)]
+    pub source: ModelSource,
+    /// FMI version: 2 or 3.
+    #[arg(long, default_value_t = 2)]
+    pub fmi: u32,
+    #[arg(long, value_name = "FILE")]
+    pub reduced: Option<PathBuf>,
+    /// Output file (default out/WheelRail-fmi<V>.fmu).
+    #[arg(long, value_name = "FILE.fmu")]
+    pub out: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct StudyArgs {
+    #[command(flatten)]
+    pub source: ModelSource,
+    /// Output folder of the report, plots, data and FMUs.
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
 }
 
 #[derive(Args, Debug)]

@@ -4,11 +4,14 @@
 mod analyze_cmd;
 mod args;
 mod export_cmd;
+mod fmu_cmd;
 mod model_cmd;
 mod modes_cmd;
+mod optimize_cmd;
 mod output;
 mod plots;
 mod reduced_source;
+mod study_cmd;
 mod study_cmds;
 
 use clap::Parser;
@@ -70,5 +73,8 @@ fn dispatch(cli: args::Cli) -> CliResult {
         args::Command::Reduce(a) => study_cmds::reduce(a),
         args::Command::Threshold(a) => study_cmds::threshold(a),
         args::Command::Sweep(a) => study_cmds::sweep_cmd(a),
+        args::Command::Optimize(a) => optimize_cmd::run(a),
+        args::Command::Fmu(a) => fmu_cmd::run(a),
+        args::Command::Study(a) => study_cmd::run(a),
     }
 }

@@ -1,0 +1,259 @@
+//! `wheelrail study`: the main job on a model (default: the paper's nominal model). Writes to the
+//! output folder: `report.md` (tables, plots), `analysis.json`, `threshold_mu.json`, the sweeps of
+//! the paper's Figures 5–9 (`fig*.csv`, `fig*.svg`), `optimization.json`, `reduced.wrm` and both
+//! FMUs, and prints a summary.
+
+use super::args::StudyArgs;
+use super::fmu_cmd::package;
+use super::model_cmd::load_model;
+use super::optimize_cmd::{optimize, print_result};
+use super::output::{progress_printer, write_json};
+use super::reduced_source::build_reduced;
+use super::{CliError, CliResult};
+use std::fmt::Write as _;
+use std::path::Path;
+use wheelrail::adapters::ReducedStability;
+use wheelrail::optimize::Problem;
+use wheelrail::sweep::{sweep, Axis, Sweep, SweepOptions};
+use wheelrail::threshold::{find_threshold, ThresholdOptions};
+use wheelrail_fmu::FmiVersion;
+use wheelrail_solver::analysis::AnalysisReport;
+
+/// One of the paper's parameter studies.
+struct Figure {
+    file: &'static str,
+    title: &'static str,
+    param: &'static str,
+    from_factor: f64,
+    to_factor: f64,
+    log: bool,
+    /// K_RL follows K_RV / 2 (Figure 6).
+    tie_lateral: bool,
+}
+
+const FIGURES: [Figure; 5] = [
+    Figure {
+        file: "fig5_mu",
+        title: "Fig. 5: ζ against μ",
+        param: "mu",
+        from_factor: 0.25,
+        to_factor: 2.0,
+        log: false,
+        tie_lateral: false,
+    },
+    Figure {
+        file: "fig6_K_RV",
+        title: "Fig. 6: ζ against K_RV (K_RL = K_RV/2)",
+        param: "K_RV",
+        from_factor: 0.2,
+        to_factor: 10.0,
+        log: true,
+        tie_lateral: true,
+    },
+    Figure {
+        file: "fig7_K_RL",
+        title: "Fig. 7: ζ against K_RL",
+        param: "K_RL",
+        from_factor: 0.2,
+        to_factor: 10.0,
+        log: true,
+        tie_lateral: false,
+    },
+    Figure {
+        file: "fig8_C_RV",
+        title: "Fig. 8: ζ against C_RV",
+        param: "C_RV",
+        from_factor: 1.0,
+        to_factor: 50.0,
+        log: true,
+        tie_lateral: false,
+    },
+    Figure {
+        file: "fig9_C_RL",
+        title: "Fig. 9: ζ against C_RL",
+        param: "C_RL",
+        from_factor: 1.0,
+        to_factor: 50.0,
+        log: true,
+        tie_lateral: false,
+    },
+];
+
+fn analysis_table(r: &AnalysisReport) -> String {
+    let mut s = String::from(
+        "| f (Hz) | Re λ (1/s) | ζ | unstable | mode | residual |\n|---:|---:|---:|:---:|---|---:|\n",
+    );
+    for m in r
+        .modes
+        .iter()
+        .filter(|m| m.unstable || m.effective_damping_ratio < 0.01)
+    {
+        let _ = writeln!(
+            s,
+            "| {:.2} | {:.3e} | {:.3e} | {} | {} | {:.1e} |",
+            m.frequency_hz,
+            m.real,
+            m.effective_damping_ratio,
+            if m.unstable { "yes" } else { "" },
+            m.label,
+            m.residual
+        );
+    }
+    s
+}
+
+fn run_figure(model: &ReducedStability, fig: &Figure, out: &Path) -> Result<Sweep, CliError> {
+    let nominal = model.model.nominal.get(fig.param).unwrap_or(1.0);
+    let axis = Axis::new(
+        fig.param,
+        nominal * fig.from_factor,
+        nominal * fig.to_factor,
+        15,
+        fig.log,
+    );
+    let opts = SweepOptions::default();
+    let s = if fig.tie_lateral {
+        let tied = TiedLateral { inner: model };
+        sweep(&tied, &[], &axis, &opts)
+    } else {
+        sweep(model, &[], &axis, &opts)
+    }
+    .map_err(CliError::failure)?;
+    std::fs::write(out.join(format!("{}.csv", fig.file)), s.to_csv()).map_err(CliError::failure)?;
+    super::plots::sweep_chart(&out.join(format!("{}.svg", fig.file)), &s, fig.log)
+        .map_err(CliError::Failure)?;
+    Ok(s)
+}
+
+/// A model in which setting K_RV also sets K_RL = K_RV / 2 (the paper's Figure 6).
+struct TiedLateral<'a> {
+    inner: &'a ReducedStability,
+}
+
+impl wheelrail::StabilityModel for TiedLateral<'_> {
+    fn parameter_names(&self) -> Vec<String> {
+        self.inner.parameter_names()
+    }
+    fn default_value(&self, name: &str) -> Option<f64> {
+        self.inner.default_value(name)
+    }
+    fn evaluate(
+        &self,
+        point: &wheelrail::model::Point,
+        wrt: &[String],
+    ) -> Result<wheelrail::Evaluation, wheelrail::ModelEvalError> {
+        let mut p: Vec<(String, f64)> = point.to_vec();
+        if let Some(&(_, v)) = point.iter().find(|(n, _)| n == "K_RV") {
+            p.push(("K_RL".into(), v / 2.0));
+        }
+        self.inner.evaluate(&p, wrt)
+    }
+    fn evaluations(&self) -> usize {
+        self.inner.evaluations()
+    }
+}
+
+fn figure_summary(s: &Sweep) -> String {
+    let first = s.rows.first().map_or(f64::NAN, |r| r.min_zeta);
+    let last = s.rows.last().map_or(f64::NAN, |r| r.min_zeta);
+    let (best_value, best) =
+        s.rows
+            .iter()
+            .map(|r| (r.value, r.min_zeta))
+            .fold(
+                (f64::NAN, f64::NEG_INFINITY),
+                |b, x| if x.1 > b.1 { x } else { b },
+            );
+    format!(
+        "min ζ {first:.3e} at the start, {last:.3e} at the end; largest {best:.3e} at {} = {best_value:.4e}",
+        s.param
+    )
+}
+
+pub fn run(args: StudyArgs) -> CliResult {
+    use wheelrail::StabilityModel as _;
+    let model = load_model(&args.source)?;
+    let out = &args.out;
+    std::fs::create_dir_all(out)
+        .map_err(|e| CliError::Failure(format!("cannot create {}: {e}", out.display())))?;
+    let progress = progress_printer();
+    let (analysis, reduced) = build_reduced(&model)?;
+    write_json(&out.join("analysis.json"), &analysis.report)?;
+    reduced
+        .save(&out.join("reduced.wrm"))
+        .map_err(CliError::failure)?;
+    super::analyze_cmd::print_table(&analysis.report);
+    let stability = ReducedStability::new(reduced.clone());
+    progress("friction threshold");
+    let threshold = find_threshold(
+        &stability,
+        &[],
+        "mu",
+        0.0,
+        0.8,
+        &ThresholdOptions {
+            rel_tol: 1e-5,
+            ..Default::default()
+        },
+    );
+    let threshold_text = match &threshold {
+        Ok(t) => {
+            write_json(&out.join("threshold_mu.json"), t)?;
+            format!(
+                "μ = {:.4} (mode at {:.2} Hz, {})",
+                t.threshold, t.frequency_hz, t.label
+            )
+        }
+        Err(e) => format!("none found in 0–0.8: {e}"),
+    };
+    let mut figures = String::new();
+    for fig in &FIGURES {
+        progress(fig.title);
+        let s = run_figure(&stability, fig, out)?;
+        let _ = writeln!(
+            figures,
+            "### {}\n\n![{}]({}.svg)\n\n{}\n",
+            fig.title,
+            fig.title,
+            fig.file,
+            figure_summary(&s)
+        );
+    }
+    progress("optimization (reduced model)");
+    let problem = Problem::default_fastener();
+    let result = optimize(&model, reduced.clone(), &problem, false)?;
+    write_json(&out.join("optimization.json"), &result)?;
+    print_result(&result);
+    for (v, name) in [
+        (FmiVersion::V2, "WheelRail-fmi2.fmu"),
+        (FmiVersion::V3, "WheelRail-fmi3.fmu"),
+    ] {
+        progress(&format!("packaging {name}"));
+        package(v, args.source.model.as_deref(), &reduced, &out.join(name))?;
+    }
+    let r = &analysis.report;
+    let mut report = String::new();
+    let _ = writeln!(report, "# wheelrail study\n\nModel: {} DOF; basis {} real modes (Sturm count {}) + {} static vectors; reduced model: {}.\n", r.dofs, r.basis.real_modes, r.basis.sturm_count, r.basis.static_vectors, reduced.basis);
+    let _ = writeln!(
+        report,
+        "## Complex modes in {}–{} Hz (unstable or ζ < 0.01)\n\n{}\n{} unstable modes; minimum ζ = {:.4e}.\n",
+        r.band_hz[0],
+        r.band_hz[1],
+        analysis_table(r),
+        r.unstable_count,
+        r.min_effective_damping_ratio
+    );
+    let _ = writeln!(
+        report,
+        "## Friction threshold\n\n{threshold_text}\n\n## The paper's parameter studies\n\n{figures}"
+    );
+    let _ = writeln!(report, "## Optimization\n\nobjective ({:?}) {:.4e} → {:.4e} in {} evaluations; optimum: {:?}\n\n## FMUs\n\n`WheelRail-fmi2.fmu`, `WheelRail-fmi3.fmu`\n", result.objective_kind, result.initial.objective, result.optimum.objective, result.evaluations, result.optimum.parameters);
+    let _ = writeln!(report, "## Timings (s)\n\n{:?}\n", r.timings_s);
+    std::fs::write(out.join("report.md"), report).map_err(CliError::failure)?;
+    println!(
+        "\nfriction threshold: {threshold_text}\nreport: {}",
+        out.join("report.md").display()
+    );
+    println!("reduced-model evaluations: {}", stability.evaluations());
+    Ok(())
+}
