@@ -122,7 +122,7 @@ mod tests {
         assert!((k - PI / 2.0).abs() < 1e-15 && (e - PI / 2.0).abs() < 1e-15);
         // K(1/√2) = Γ(1/4)² / (4√π); E(1/√2) = (K² + π/2)/(2K)  (Legendre's relation)
         let (k, e) = elliptic_ke(std::f64::consts::FRAC_1_SQRT_2);
-        let k_ref = 3.625_609_908_221_908_3_f64.powi(2) / (4.0 * PI.sqrt());
+        let k_ref = 3.625_609_908_221_908_f64.powi(2) / (4.0 * PI.sqrt());
         assert!((k - k_ref).abs() < 1e-13);
         assert!((e - (k * k + PI / 2.0) / (2.0 * k)).abs() < 1e-13);
     }

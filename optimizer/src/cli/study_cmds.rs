@@ -28,12 +28,15 @@ pub fn reduce(args: ReduceArgs) -> CliResult {
     Ok(())
 }
 
+/// A stability model and the parameter point the command starts from.
+type ModelAndBase = (Box<dyn StabilityModel>, Vec<(String, f64)>);
+
 fn model_for(
     source: &super::args::ModelSource,
     matrices: Option<&std::path::Path>,
     reduced: Option<&std::path::Path>,
     band: Option<&str>,
-) -> Result<(Box<dyn StabilityModel>, Vec<(String, f64)>), CliError> {
+) -> Result<ModelAndBase, CliError> {
     if let Some(dir) = matrices {
         let mut model = load_model(source)?;
         super::analyze_cmd::apply_band(&mut model, band)?;

@@ -28,12 +28,11 @@ pub const SENSITIVITY_PARAMETERS: [&str; 10] = [
     "wheel_load",
 ];
 
+/// (∂C_r/∂p, ∂K_r/∂p); None where a matrix does not depend on the parameter.
+pub type Derivative = (Option<Mat<f64>>, Option<Mat<f64>>);
+
 /// ∂C_r/∂p and ∂K_r/∂p for the parameter `name`, or None if the model does not depend on it.
-pub fn reduced_derivative(
-    proj: &ReducedModel,
-    p: &Parameters,
-    name: &str,
-) -> Option<(Option<Mat<f64>>, Option<Mat<f64>>)> {
+pub fn reduced_derivative(proj: &ReducedModel, p: &Parameters, name: &str) -> Option<Derivative> {
     let kh = contact_stiffness(p);
     let find = |terms: &[(String, Mat<f64>)], key: &str| {
         terms.iter().find(|(n, _)| n == key).map(|(_, m)| m.clone())
