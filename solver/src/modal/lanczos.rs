@@ -14,7 +14,8 @@
 //!
 //! where $\omega_f^2 > 0$ is a floor (the slicing lower bound) that keeps rigid-body
 //! modes ($\omega^2 \approx 0$) measurable. Vectors in `locked` (already found, $M$-orthonormal)
-//! are deflated from every new block.
+//! are deflated from every new block. The environment variable `WR_MODAL_TRACE` prints one
+//! line per true-residual check (basis size, candidates, accepted, stage times) to stderr.
 
 use super::{Csc, ModalError, ShiftedFactor};
 use faer::linalg::matmul::matmul;
@@ -81,20 +82,23 @@ pub(crate) fn spmm(a: &Csc, x: MatRef<'_, f64>, par: Par) -> Mat<f64> {
     y
 }
 
+/// An $M$-orthonormal set $V$ with its product $MV$ (so that $V^\top M W = (MV)^\top W$
+/// needs no sparse product).
+pub(crate) type Basis<'a> = (MatRef<'a, f64>, MatRef<'a, f64>);
+
 /// Two passes of classical block Gram–Schmidt of `w` against the $M$-orthonormal
-/// `others` (each pass recomputes $MW$). Returns $MW$ and the summed coefficients
-/// against `others[0]` (the Krylov basis), which form a block column of $H$.
-fn project_out(w: &mut Mat<f64>, m: &Csc, others: &[MatRef<'_, f64>], par: Par) -> Mat<f64> {
-    let first = others.first().map_or(0, |o| o.ncols());
+/// `others`: $H = (MV)^\top W$, $W \leftarrow W - VH$, all matrix–matrix products. Returns
+/// the summed coefficients against `others[0]` (the Krylov basis), a block column of $H$.
+fn project_out(w: &mut Mat<f64>, others: &[Basis<'_>], par: Par) -> Mat<f64> {
+    let first = others.first().map_or(0, |o| o.0.ncols());
     let mut h_acc = Mat::<f64>::zeros(first, w.ncols());
     for _ in 0..2 {
-        let mw = spmm(m, w.as_ref(), par);
-        for (idx, o) in others.iter().enumerate() {
+        for (idx, (o, mo)) in others.iter().enumerate() {
             if o.ncols() == 0 {
                 continue;
             }
             let mut h = Mat::<f64>::zeros(o.ncols(), w.ncols());
-            matmul(h.as_mut(), Accum::Replace, o.transpose(), mw.as_ref(), 1.0, par);
+            matmul(h.as_mut(), Accum::Replace, mo.transpose(), w.as_ref(), 1.0, par);
             matmul(w.as_mut(), Accum::Add, *o, h.as_ref(), -1.0, par);
             if idx == 0 {
                 h_acc += &h;
@@ -104,14 +108,84 @@ fn project_out(w: &mut Mat<f64>, m: &Csc, others: &[MatRef<'_, f64>], par: Par) 
     h_acc
 }
 
-/// $M$-orthonormalizes the columns of `w` in place (modified Gram–Schmidt, twice, with
-/// $MW$ updated linearly) so that $W_{\text{old}} = W_{\text{new}} R$. Columns that
-/// vanish (block Krylov breakdown) are replaced by random vectors orthogonal to
-/// `others` and get $R_{cc} = 0$. Returns $(R, MW_{\text{new}})$.
+/// $M$-orthonormalizes the columns of `w` in place so that $W_{\text{old}} = W_{\text{new}} R$,
+/// $R$ upper triangular. Returns $(R, MW_{\text{new}})$.
+///
+/// Fast path: Cholesky QR twice in the $M$ inner product (all BLAS-3): $G = W^\top M W = LL^\top$,
+/// $W \leftarrow W L^{-\top}$, repeated once, so $R = L_2^\top L_1^\top$. It is stable while
+/// $\kappa_M(W) \lesssim \varepsilon^{-1/2}$; a failed Cholesky or a pivot ratio below $10^{-6}$
+/// (block Krylov breakdown) falls back to [`orthonormalize_mgs`].
 fn orthonormalize(
     w: &mut Mat<f64>,
     m: &Csc,
-    others: &[MatRef<'_, f64>],
+    others: &[Basis<'_>],
+    rng: &mut Rng,
+    par: Par,
+) -> (Mat<f64>, Mat<f64>) {
+    let b = w.ncols();
+    let mut r = Mat::<f64>::identity(b, b);
+    let mut mw = spmm(m, w.as_ref(), par);
+    for _ in 0..2 {
+        let Some((l, linv)) = chol_inverse(w.as_ref(), mw.as_ref(), par) else {
+            let (r2, mw) = orthonormalize_mgs(w, m, others, rng, par);
+            return (&r2 * &r, mw);
+        };
+        let mut wn = Mat::<f64>::zeros(w.nrows(), b);
+        matmul(
+            wn.as_mut(),
+            Accum::Replace,
+            w.as_ref(),
+            linv.transpose(),
+            1.0,
+            par,
+        );
+        *w = wn;
+        let mut mwn = Mat::<f64>::zeros(w.nrows(), b);
+        matmul(
+            mwn.as_mut(),
+            Accum::Replace,
+            mw.as_ref(),
+            linv.transpose(),
+            1.0,
+            par,
+        );
+        mw = mwn;
+        r = l.transpose() * &r;
+    }
+    // MW was updated linearly; one sparse product removes the drift before MW enters the basis.
+    let mw = spmm(m, w.as_ref(), par);
+    (r, mw)
+}
+
+/// $(L, L^{-1})$ for the Cholesky factor of $G = W^\top (MW)$, or `None` if $G$ is not numerically
+/// positive definite (pivot ratio below $10^{-6}$).
+fn chol_inverse(w: MatRef<'_, f64>, mw: MatRef<'_, f64>, par: Par) -> Option<(Mat<f64>, Mat<f64>)> {
+    let b = w.ncols();
+    let mut g = Mat::<f64>::zeros(b, b);
+    matmul(g.as_mut(), Accum::Replace, w.transpose(), mw, 1.0, par);
+    let gs = Mat::from_fn(b, b, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
+    let llt = gs.llt(Side::Lower).ok()?;
+    let l = llt.L().to_owned();
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for i in 0..b {
+        lo = lo.min(l[(i, i)]);
+        hi = hi.max(l[(i, i)]);
+    }
+    if !(lo > 1e-6 * hi && lo.is_finite()) {
+        return None;
+    }
+    let mut linv = Mat::<f64>::zeros(b, b);
+    faer::linalg::triangular_inverse::invert_lower_triangular(linv.as_mut(), l.as_ref(), par);
+    Some((l, linv))
+}
+
+/// Column-by-column fallback of [`orthonormalize`] (modified Gram–Schmidt, twice, with
+/// $MW$ updated linearly). Columns that vanish (block Krylov breakdown) are replaced by
+/// random vectors orthogonal to `others` and get $R_{cc} = 0$.
+fn orthonormalize_mgs(
+    w: &mut Mat<f64>,
+    m: &Csc,
+    others: &[Basis<'_>],
     rng: &mut Rng,
     par: Par,
 ) -> (Mat<f64>, Mat<f64>) {
@@ -130,7 +204,7 @@ fn orthonormalize(
         }
         for attempt in 0..3 {
             let mut z = Mat::from_fn(n, 1, |_, _| rng.next());
-            project_out(&mut z, m, others, par);
+            project_out(&mut z, others, par);
             let mz = spmm(m, z.as_ref(), par);
             w.col_mut(c).copy_from(z.col(0));
             mw.col_mut(c).copy_from(mz.col(0));
@@ -192,7 +266,9 @@ pub(crate) fn dot(a: faer::ColRef<'_, f64>, b: faer::ColRef<'_, f64>) -> f64 {
 /// along columns $i < j$, then is $M$-normalized. Used on modes sorted by $\omega^2$
 /// from different slices, whose mutual $M$-orthogonality is only $O(\text{tol})$: the
 /// correction is applied to the higher mode, whose residual carried the error, so
-/// residuals change by $O(|\varphi_i^\top M\varphi_j|)$ only. Cost $\approx n m^2$ flops.
+/// residuals change by $O(|\varphi_i^\top M\varphi_j|)$ only. Within a chunk of 64 columns the
+/// upper-triangular Cholesky QR ($G = LL^\top$, $\Phi \leftarrow \Phi L^{-\top}$, twice) has the same
+/// ascending-order property. Cost $\approx 2 n m^2$ flops, all matrix–matrix products.
 pub(crate) fn triangular_m_orthonormalize(phi: &mut Mat<f64>, m: &Csc, par: Par) {
     let total = phi.ncols();
     let chunk = 64;
@@ -214,12 +290,31 @@ pub(crate) fn triangular_m_orthonormalize(phi: &mut Mat<f64>, m: &Csc, par: Par)
             );
             matmul(blk.as_mut(), Accum::Add, prev, h.as_ref(), -1.0, par);
         }
-        let mut mb = spmm(m, blk.as_ref(), par);
-        for c in 0..w {
-            mgs_column(&mut blk, &mut mb, c, None);
-            let nrm = dot(blk.col(c), mb.col(c)).max(0.0).sqrt();
-            if nrm > 0.0 {
-                scale_col(&mut blk, &mut mb, c, 1.0 / nrm);
+        for _ in 0..2 {
+            let mb = spmm(m, blk.as_ref(), par);
+            match chol_inverse(blk.as_ref(), mb.as_ref(), par) {
+                Some((_, linv)) => {
+                    let mut nb = Mat::<f64>::zeros(blk.nrows(), w);
+                    matmul(
+                        nb.as_mut(),
+                        Accum::Replace,
+                        blk.as_ref(),
+                        linv.transpose(),
+                        1.0,
+                        par,
+                    );
+                    blk = nb;
+                }
+                None => {
+                    let mut mb = mb;
+                    for c in 0..w {
+                        mgs_column(&mut blk, &mut mb, c, None);
+                        let nrm = dot(blk.col(c), mb.col(c)).max(0.0).sqrt();
+                        if nrm > 0.0 {
+                            scale_col(&mut blk, &mut mb, c, 1.0 / nrm);
+                        }
+                    }
+                }
             }
         }
         phi.subcols_mut(start, w).copy_from(&blk);
@@ -282,9 +377,13 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
 
     let t0 = Instant::now();
     let mut w = Mat::from_fn(n, b, |_, _| rng.next());
-    project_out(&mut w, task.m, &[task.locked], par);
-    let (_, mut mv_last) = orthonormalize(&mut w, task.m, &[task.locked], &mut rng, par);
+    let mlocked = spmm(task.m, task.locked, par);
+    let locked: Basis<'_> = (task.locked, mlocked.as_ref());
+    let mut mv = Mat::<f64>::zeros(n, cap);
+    project_out(&mut w, &[locked], par);
+    let (_, mut mv_last) = orthonormalize(&mut w, task.m, &[locked], &mut rng, par);
     v.subcols_mut(0, b).copy_from(&w);
+    mv.subcols_mut(0, b).copy_from(&mv_last);
     let mut q = b;
     out.t_orth += t0.elapsed().as_secs_f64();
     let mut next_check = 0usize;
@@ -298,13 +397,24 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
 
         let t0 = Instant::now();
         let basis = v.subcols(0, q);
-        let hcol = project_out(&mut w, task.m, &[basis, task.locked], par);
+        let kb: Basis<'_> = (basis, mv.subcols(0, q));
+        let hcol = project_out(&mut w, &[kb, locked], par);
         h.submatrix_mut(0, q - b, q, b).copy_from(&hcol);
-        let (r, mw) = orthonormalize(&mut w, task.m, &[basis, task.locked], &mut rng, par);
+        let (r, mw) = orthonormalize(&mut w, task.m, &[kb, locked], &mut rng, par);
         out.t_orth += t0.elapsed().as_secs_f64();
 
         let t0 = Instant::now();
         let last = q + b > cap;
+        // A basis of q vectors holds at most q Ritz pairs: skip Rayleigh–Ritz until q ≥ need.
+        if q < task.need && !last {
+            v.subcols_mut(q, b).copy_from(&w);
+            mv.subcols_mut(q, b).copy_from(&mw);
+            h.submatrix_mut(q, q - b, b, b).copy_from(&r);
+            h.submatrix_mut(q - b, q, b, b).copy_from(r.transpose());
+            mv_last = mw;
+            q += b;
+            continue;
+        }
         let (theta, s) = ritz(h.submatrix(0, 0, q, q))?;
         let mut cand = Vec::new();
         for (i, &th) in theta.iter().enumerate() {
@@ -339,6 +449,20 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
             let res = residuals(task.k, task.m, y.as_ref(), &om2, task.floor, par);
             let ok: Vec<usize> = (0..cand.len()).filter(|&j| res[j] <= task.tol).collect();
             let ok_in = ok.iter().filter(|&&j| om2[j] < task.hi).count();
+            if std::env::var_os("WR_MODAL_TRACE").is_some() {
+                let worst = res.iter().fold(0.0f64, |a, &b| a.max(b));
+                let best = res.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+                eprintln!(
+                    "    q {q} b {b} need {} cand {} cand_in {cand_in} ok {} ok_in {ok_in} res {best:.1e}..{worst:.1e} \
+                     solve {:.1} orth {:.1} ritz {:.1}",
+                    task.need,
+                    cand.len(),
+                    ok.len(),
+                    out.t_solve,
+                    out.t_orth,
+                    out.t_ritz
+                );
+            }
             out.t_ritz += t0.elapsed().as_secs_f64();
             if ok_in >= task.need || last {
                 out.omega2 = ok.iter().map(|&j| om2[j]).collect();
@@ -346,9 +470,11 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
                 out.vectors = Mat::from_fn(n, ok.len(), |i, j| y[(i, ok[j])]);
                 return Ok(out);
             }
-            next_check = out.blocks + 1;
+            // True residuals cost a sparse product per candidate: back off after a miss.
+            next_check = out.blocks + 3;
         }
         v.subcols_mut(q, b).copy_from(&w);
+        mv.subcols_mut(q, b).copy_from(&mw);
         h.submatrix_mut(q, q - b, b, b).copy_from(&r);
         h.submatrix_mut(q - b, q, b, b).copy_from(r.transpose());
         mv_last = mw;

@@ -242,13 +242,23 @@ pub fn real_modes(k: &Csc, m: &Csc, opts: &RealModeOptions<'_>) -> Result<RealMo
         match solve_slice(&mut cx, &s, mid, c, &mut found)? {
             SliceResult::Done(c) => {
                 done += c;
+                let st = &cx.stats;
                 cx.say(&format!(
-                    "slice {:.2}–{:.2} Hz: {} modes (total {}/{})",
+                    "slice {:.2}–{:.2} Hz: {} modes (total {}/{}); {:.1} s: factor {:.1} ({}), \
+                     solve {:.1} ({} cols), orth {:.1}, ritz {:.1}, restarts {}",
                     hz(s.a),
                     hz(s.b),
                     c,
                     done,
-                    total
+                    total,
+                    t_start.elapsed().as_secs_f64(),
+                    st.t_factor,
+                    st.factorizations,
+                    st.t_solve,
+                    st.solves,
+                    st.t_orth,
+                    st.t_ritz,
+                    st.restarts
                 ));
             }
             SliceResult::Split(mid, nm) if c > 1 => push_halves(&mut work, s, mid, nm),
