@@ -26,7 +26,7 @@ pub struct RealModeOptions<'a> {
     /// Lower end of the spectrum searched (rad²/s²); negative so that rigid-body modes
     /// ($\omega^2 \approx 0$) are included and $K - \sigma M$ is not singular. Default $-(2\pi\cdot 1\,\text{Hz})^2$.
     pub sigma_lo: f64,
-    /// Relative residual tolerance (see [`super::lanczos`]). Default 1e-8.
+    /// Relative residual tolerance (see [`super::lanczos`]). Default 1e-6: on the default mesh round-off in Kφ alone leaves ≈1.5e-8, and for a symmetric pencil the eigenvalue error is of the order of the squared residual.
     pub tol: f64,
     /// Lanczos block size. Default 24.
     pub block_size: usize,
@@ -44,7 +44,7 @@ impl Default for RealModeOptions<'_> {
             f_max_hz: None,
             count: None,
             sigma_lo: -(2.0 * PI).powi(2),
-            tol: 1e-8,
+            tol: 1e-6,
             block_size: 24,
             slice_target: 120,
             par: Par::Seq,

@@ -124,7 +124,7 @@ parameter_table! {
         band_lo_hz: Real = 20.0, "Hz", Range::non_negative(), "lower end of the frequency band of interest";
         band_hi_hz: Real = 1200.0, "Hz", POS, "upper end of the frequency band of interest";
         basis_hz: Real = 2400.0, "Hz", POS, "upper frequency of the real-mode basis of the complex-eigenvalue analysis";
-        mesh_refinement: Real = 1.0, "-", Range::closed(0.25, 8.0), "scales every mesh density (2 = twice the elements per length in every direction)";
+        mesh_refinement: Real = 0.7, "-", Range::closed(0.25, 8.0), "scales every mesh density (0.7: 104 580 DOF, 1: 261 918 DOF, 2.1: 1.65 M DOF)";
         static_correction: Bool = 1.0, "-", Range::closed(0.0, 1.0), "augment the modal basis with static correction vectors at the contacts";
     }
 }
