@@ -17,7 +17,10 @@ cargo test --workspace
 
 if [ "$quick" != "--quick" ]; then
   echo "== slow suites (release)"
-  cargo test --release --workspace -- --ignored --test-threads=1
+  # The two real-mode benchmarks (slender_lattice…, default_model_modes…) print tables and
+  # are run by name; see the README's performance section.
+  cargo test --release --workspace -- --ignored --test-threads=1 \
+    --skip slender_lattice_100k_dof_500_modes --skip default_model_modes_below_2400_hz
 fi
 
 if [ -x tests/python/run.sh ]; then
