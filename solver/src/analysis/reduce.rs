@@ -32,14 +32,25 @@ pub fn basis_labels(analysis: &ModelAnalysis) -> Vec<String> {
         .collect()
 }
 
-/// The reduced model of `analysis` on the basis vectors with contact participation ≥ `tol`
-/// times the largest.
+/// Real modes up to this multiple of the top of the band are always kept.
+pub const BAND_MARGIN: f64 = 1.1;
+
+/// The reduced model of `analysis`: every real mode below `BAND_MARGIN` × the top of the band
+/// (lightly damped modes that couple only weakly at the contacts, such as the wheels' axial
+/// modes, can still be destabilized), the modes above it whose contact participation is at least
+/// `tol` times the largest of any real mode, and all static correction vectors.
 pub fn reduced_model(
     analysis: &ModelAnalysis,
     tol: f64,
 ) -> Result<ReducedModel, crate::reduced::ReducedError> {
     let mut full = analysis.projected.clone();
     full.basis_labels = basis_labels(analysis);
-    let columns = full.participating_columns(tol)?;
+    let participation = full.contact_participation()?;
+    let modes = analysis.omega2.len();
+    let top = (2.0 * std::f64::consts::PI * BAND_MARGIN * analysis.report.band_hz[1]).powi(2);
+    let max_modal = participation[..modes].iter().cloned().fold(0.0, f64::max);
+    let columns: Vec<usize> = (0..full.size())
+        .filter(|&j| j >= modes || analysis.omega2[j] <= top || participation[j] >= tol * max_modal)
+        .collect();
     Ok(full.select_columns(&columns))
 }
