@@ -1,17 +1,18 @@
-//! Accuracy of the reduced model over its box: full re-analyses at random points of the box
-//! against the reduced model built at the nominal point. Prints one row per compared mode and a
-//! summary. Usage: `cargo run --release -p wheelrail-solver --example reduced_accuracy -- MODEL.toml [POINTS]`
+//! Accuracy of the reduced model over its box (slow suite): full re-analyses of the short-track
+//! example at random points of the box (stiffness 0.2–10 ×, damping 1–50 ×, μ 0–0.8) against the
+//! reduced model built at the nominal point, for the ten least damped modes of each point:
+//! frequency within 0.5 %, ζ within max(5e-4, 5 %). Prints a table:
+//! `cargo test --release -p wheelrail-solver --test reduced_accuracy -- --ignored --nocapture`
 use wheelrail_solver::analysis::reduce::{reduced_model, DEFAULT_PARTICIPATION_TOL};
 use wheelrail_solver::analysis::{analyze_model, AnalysisOptions};
 use wheelrail_solver::model::Model;
 
-fn main() {
-    let args: Vec<String> = std::env::args().collect();
-    let model = match args.get(1) {
-        Some(p) => Model::from_file(std::path::Path::new(p)).expect("model file"),
-        None => Model::default(),
-    };
-    let points: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(3);
+#[test]
+#[ignore = "slow: three full analyses of the short track (release mode)"]
+fn reduced_model_matches_full_reanalysis_over_the_box() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/short_track.toml");
+    let model = Model::from_file(&path).expect("model file");
+    let points = 2;
     let quiet = |_: &str| {};
     let opts = AnalysisOptions {
         sensitivities: Vec::new(),
@@ -47,7 +48,7 @@ fn main() {
         ] {
             let u = rnd();
             let f = if log {
-                (lo as f64).ln() + u * ((hi as f64).ln() - (lo as f64).ln())
+                lo.ln() + u * (hi.ln() - lo.ln())
             } else {
                 lo + u * (hi - lo)
             };
@@ -91,4 +92,5 @@ fn main() {
         }
     }
     println!("worst relative frequency error {worst_f:.2e} (target 5e-3); worst ζ error {worst_z:.2} × max(5e-4, 5 %) (target ≤ 1)");
+    assert!(worst_f < 5e-3 && worst_z <= 1.0);
 }
