@@ -40,7 +40,7 @@ fn reduced_model_matches_full_reanalysis_over_the_box() {
     for k in 0..points {
         let mut m = model.clone();
         for (name, lo, hi, log) in [
-            ("K_RV", 0.2, 10.0, true),
+            ("K_RV", 0.2_f64, 10.0_f64, true),
             ("K_RL", 0.2, 10.0, true),
             ("C_RV", 1.0, 50.0, true),
             ("C_RL", 1.0, 50.0, true),
