@@ -5,6 +5,7 @@ pub mod analysis;
 pub mod assembly;
 pub mod contact;
 pub mod element;
+pub mod export;
 pub mod mesh;
 pub mod modal;
 pub mod model;

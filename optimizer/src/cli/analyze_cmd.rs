@@ -4,7 +4,10 @@ use super::args::AnalyzeArgs;
 use super::model_cmd::load_model;
 use super::output::{progress_printer, write_json};
 use super::{CliError, CliResult};
-use wheelrail_solver::analysis::{analyze_matrices, analyze_model, AnalysisOptions, AnalysisReport};
+use wheelrail_solver::analysis::{
+    analyze_matrices, analyze_model, AnalysisOptions, AnalysisReport, ModelAnalysis,
+};
+use wheelrail_solver::export::write_mode_shapes;
 use wheelrail_solver::model::Model;
 use wheelrail_solver::mtx::read_matrices;
 use wheelrail_solver::reduced::sensitivity::SENSITIVITY_PARAMETERS;
@@ -51,12 +54,37 @@ pub fn run(args: AnalyzeArgs) -> CliResult {
             let user = read_matrices(dir).map_err(CliError::input)?;
             analyze_matrices(&user, &model, &opts).map_err(CliError::failure)?
         }
-        None => analyze_model(&model, &opts).map_err(CliError::failure)?.report,
+        None => {
+            let analysis = analyze_model(&model, &opts).map_err(CliError::failure)?;
+            if let Some(dir) = &args.vtu {
+                write_complex_shapes(dir, &analysis)?;
+            }
+            analysis.report
+        }
     };
     print_table(&report);
     if let Some(path) = &args.json {
         write_json(path, &report)?;
     }
+    Ok(())
+}
+
+/// Writes the full complex shapes φ = Φx of the modes in the band as `.vtu` files and a `.pvd`.
+fn write_complex_shapes(dir: &std::path::Path, a: &ModelAnalysis) -> CliResult {
+    let mut shapes = Vec::with_capacity(a.complex.modes.len());
+    for (i, mode) in a.complex.modes.iter().enumerate() {
+        let phi = a
+            .complex
+            .full_shape(a.basis.as_ref(), i)
+            .map_err(CliError::failure)?;
+        shapes.push((mode.frequency_hz, phi.iter().copied().collect::<Vec<_>>()));
+    }
+    let files = write_mode_shapes(dir, "mode", &a.system.mesh, &shapes).map_err(CliError::failure)?;
+    println!(
+        "wrote {} complex mode shapes and modes.pvd to {}",
+        files.len(),
+        dir.display()
+    );
     Ok(())
 }
 

@@ -162,6 +162,9 @@ pub struct AnalyzeArgs {
     /// Add dλ/dp of every mode for the track parameters, mu and wheel_load.
     #[arg(long)]
     pub sensitivities: bool,
+    /// Write the complex mode shapes in the band as ParaView files (mode_NNN.vtu, modes.pvd) to DIR.
+    #[arg(long, value_name = "DIR", conflicts_with = "matrices")]
+    pub vtu: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -178,6 +181,9 @@ pub struct ModesArgs {
     pub fmax: Option<f64>,
     #[arg(long, value_name = "FILE|-")]
     pub json: Option<PathBuf>,
+    /// Write the mode shapes as ParaView files (mode_NNN.vtu, modes.pvd) to DIR.
+    #[arg(long, value_name = "DIR", conflicts_with = "matrices")]
+    pub vtu: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -187,6 +193,15 @@ pub struct ExportArgs {
     /// Write M.mtx, K.mtx, C.mtx and Kf.mtx (friction per unit mu) to DIR.
     #[arg(long, value_name = "DIR")]
     pub mtx: Option<PathBuf>,
+    /// Write the model as a CalculiX / ABAQUS input deck with a *FREQUENCY step to FILE.
+    #[arg(long, value_name = "FILE.inp")]
+    pub inp: Option<PathBuf>,
+    /// Number of eigenfrequencies requested by the deck's *FREQUENCY step.
+    #[arg(long, value_name = "N", default_value_t = 30)]
+    pub inp_modes: usize,
+    /// Also write the dashpots (DASHPOT1/DASHPOT2: ABAQUS only, CalculiX rejects them).
+    #[arg(long)]
+    pub inp_dashpots: bool,
 }
 
 /// Where the model comes from: a model file with overrides.

@@ -6,6 +6,7 @@ use super::output::{progress_printer, write_json};
 use super::{CliError, CliResult};
 use wheelrail_solver::analysis::coefficients::matrices_at;
 use wheelrail_solver::assembly::build_system;
+use wheelrail_solver::export::write_mode_shapes;
 use wheelrail_solver::modal::{real_modes, RealModeOptions};
 use wheelrail_solver::mtx::read_matrices;
 
@@ -33,15 +34,15 @@ pub fn run(args: ModesArgs) -> CliResult {
         return Err(CliError::Input("--count 0: expected at least one mode".into()));
     }
     let progress = progress_printer();
-    let (k, m) = match &args.matrices {
+    let (k, m, mesh) = match &args.matrices {
         Some(dir) => {
             let user = read_matrices(dir).map_err(CliError::input)?;
-            (user.stiffness, user.mass)
+            (user.stiffness, user.mass, None)
         }
         None => {
             let system = build_system(&model.params, &progress).map_err(CliError::failure)?;
             let (k, _, _) = matrices_at(&system, &model.params).map_err(CliError::Failure)?;
-            (k, system.mass)
+            (k, system.mass, Some(system.mesh))
         }
     };
     let opts = RealModeOptions {
@@ -62,6 +63,19 @@ pub fn run(args: ModesArgs) -> CliResult {
         modes.sturm_count,
         k.nrows()
     );
+    if let (Some(dir), Some(mesh)) = (&args.vtu, &mesh) {
+        let shapes: Vec<(f64, Vec<f64>)> = freqs
+            .iter()
+            .enumerate()
+            .map(|(j, &f)| (f, modes.vectors.col(j).iter().copied().collect()))
+            .collect();
+        let files = write_mode_shapes(dir, "mode", mesh, &shapes).map_err(CliError::failure)?;
+        println!(
+            "wrote {} mode shapes and modes.pvd to {}",
+            files.len(),
+            dir.display()
+        );
+    }
     if let Some(path) = &args.json {
         let out = ModesJson {
             dofs: k.nrows(),

@@ -86,6 +86,12 @@ pub fn build_system(params: &Parameters, progress: &dyn Fn(&str)) -> Result<Syst
     }
     .check_consistency()?;
     let mesh = build_mesh(params).map_err(BuildError::Mesh)?;
+    assemble(params, mesh, progress)
+}
+
+/// Assembles the system of an arbitrary `mesh` (a part model, e.g. one wheel on its hub springs)
+/// with the materials and coefficients of `params`; no consistency check of the track layout.
+pub fn assemble(params: &Parameters, mesh: Mesh, progress: &dyn Fn(&str)) -> Result<System, BuildError> {
     let n = 3 * mesh.nodes.len();
     report_counts(&mesh, progress);
 
