@@ -17,6 +17,10 @@ cargo test --workspace
 
 if [ "$quick" != "--quick" ]; then
   echo "== slow suites (release)"
+  # The CalculiX cross-check (solver/tests/export_calculix.rs) needs ccx.
+  if ! command -v ccx >/dev/null 2>&1; then
+    apt-get update && apt-get install -y calculix-ccx
+  fi
   cargo test --release --workspace -- --ignored --test-threads=1
 fi
 

@@ -8,8 +8,8 @@ venv="$here/.venv"
 if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
-"$venv/bin/python" -m pip install --quiet fmpy pytest
-(cd "$root" && cargo build --release -p wheelrail-fmu --lib --example synthetic_fmus)
+"$venv/bin/python" -m pip install --quiet fmpy pytest meshio
+(cd "$root" && cargo build --release -p wheelrail-fmu --lib --example synthetic_fmus && cargo build --release -p wheelrail --bin wheelrail)
 out="$root/target/fmu-python"
 "$root/target/release/examples/synthetic_fmus" "$out"
 export WHEELRAIL_FMU2="$out/WheelRail-fmi2.fmu" WHEELRAIL_FMU3="$out/WheelRail-fmi3.fmu"
