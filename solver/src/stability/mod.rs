@@ -150,6 +150,18 @@ pub(crate) fn map_back(basis: MatRef<'_, f64>, x: &Col<c64>) -> Col<c64> {
     Col::from_fn(basis.nrows(), |i| c64::new(pr[i], pi[i]))
 }
 
+/// A band (lo, hi) in Hz must be finite with lo < hi (checked before any projection).
+fn check_band(band_hz: (f64, f64)) -> Result<(), StabilityError> {
+    if !(band_hz.0.is_finite() && band_hz.1 > band_hz.0) {
+        return Err(StabilityError::Invalid {
+            name: "band_hz",
+            value: format!("{band_hz:?}"),
+            allowed: "finite lo < hi",
+        });
+    }
+    Ok(())
+}
+
 /// Complex modes of `full` projected onto `basis` (n × m), those with frequency in
 /// `band_hz` = (lo, hi) Hz (real eigenvalues are kept when lo ≤ 0), sorted by frequency,
 /// each with its residual in the full problem.
@@ -159,13 +171,7 @@ pub fn complex_modes(
     band_hz: (f64, f64),
     par: Par,
 ) -> Result<ComplexModes, StabilityError> {
-    if !(band_hz.0.is_finite() && band_hz.1 > band_hz.0) {
-        return Err(StabilityError::Invalid {
-            name: "band_hz",
-            value: format!("{band_hz:?}"),
-            allowed: "finite lo < hi",
-        });
-    }
+    check_band(band_hz)?;
     let reduced = project_system(full, basis, par)?;
     complex_modes_projected(full, basis, reduced, band_hz, par, &mut |_, _| {})
 }
@@ -181,13 +187,7 @@ pub fn complex_modes_projected(
     par: Par,
     on_shape: &mut dyn FnMut(usize, &[c64]),
 ) -> Result<ComplexModes, StabilityError> {
-    if !(band_hz.0.is_finite() && band_hz.1 > band_hz.0) {
-        return Err(StabilityError::Invalid {
-            name: "band_hz",
-            value: format!("{band_hz:?}"),
-            allowed: "finite lo < hi",
-        });
-    }
+    check_band(band_hz)?;
     let kr = reduced.stiffness();
     let eig = solve_qep(reduced.m.as_ref(), reduced.c.as_ref(), kr.as_ref())?;
     let all_lambda: Vec<c64> = eig.iter().map(|e| e.lambda).collect();
