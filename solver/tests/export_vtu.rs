@@ -33,13 +33,11 @@ fn two_cubes() -> MeshInfo {
     }
 }
 
-/// (element name → attributes, text of every DataArray by Name).
-fn parse(
-    path: &std::path::Path,
-) -> (
-    Vec<(String, BTreeMap<String, String>)>,
-    BTreeMap<String, Vec<f64>>,
-) {
+/// Every element with its attributes, in document order.
+type Elements = Vec<(String, BTreeMap<String, String>)>;
+
+/// (element name → attributes, numbers of every DataArray by Name; the unnamed one is "points").
+fn parse(path: &std::path::Path) -> (Elements, BTreeMap<String, Vec<f64>>) {
     let text = std::fs::read_to_string(path).unwrap();
     let mut reader = Reader::from_str(&text);
     let (mut elems, mut arrays) = (Vec::new(), BTreeMap::new());

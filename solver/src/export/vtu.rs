@@ -127,6 +127,9 @@ fn geometry_xml(mesh: &MeshInfo) -> String {
     s
 }
 
+/// A point field: its name and the part of the value it writes.
+type Field<T> = (&'static str, fn(T) -> f64);
+
 fn grid_xml<T: ModeValue>(mesh: &MeshInfo, geometry: &str, shape: &[T]) -> String {
     let mut s = String::from(
         "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <UnstructuredGrid>\n",
@@ -137,7 +140,7 @@ fn grid_xml<T: ModeValue>(mesh: &MeshInfo, geometry: &str, shape: &[T]) -> Strin
         mesh.nodes.len(),
         mesh.hexes.len()
     );
-    let fields: &[(&str, fn(T) -> f64)] = if T::COMPLEX {
+    let fields: &[Field<T>] = if T::COMPLEX {
         &[("displacement_real", T::re), ("displacement_imag", T::im)]
     } else {
         &[("displacement", T::re)]
