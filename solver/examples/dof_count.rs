@@ -3,7 +3,10 @@ fn main() {
     for arg in std::env::args().skip(1) {
         let r: f64 = arg.parse().expect("a number");
         let mut model = wheelrail_solver::model::Model::default();
-        if let Err(e) = model.set("mesh_refinement", r).and_then(|_| model.check_consistency()) {
+        if let Err(e) = model
+            .set("mesh_refinement", r)
+            .and_then(|_| model.check_consistency())
+        {
             println!("refinement {r}: {e}");
             continue;
         }

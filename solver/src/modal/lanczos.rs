@@ -53,6 +53,8 @@ pub(crate) struct LanczosRun {
     pub residuals: Vec<f64>,
     pub solves: usize,
     pub blocks: usize,
+    /// Thick restarts.
+    pub restarts: usize,
     pub t_solve: f64,
     pub t_orth: f64,
     pub t_ritz: f64,
@@ -331,29 +333,60 @@ pub(crate) fn residuals(
     floor: f64,
     par: Par,
 ) -> Vec<f64> {
-    let ky = spmm(k, y, par);
-    let my = spmm(m, y, par);
-    (0..y.ncols())
-        .map(|j| {
+    // In chunks of 64 columns: KY and MY never exist for all modes at once.
+    let mut out = Vec::with_capacity(y.ncols());
+    let mut start = 0;
+    while start < y.ncols() {
+        let w = 64.min(y.ncols() - start);
+        let yc = y.subcols(start, w);
+        let ky = spmm(k, yc, par);
+        let my = spmm(m, yc, par);
+        for j in 0..w {
+            let w2 = omega2[start + j];
             let (mut r2, mut k2, mut m2) = (0.0, 0.0, 0.0);
-            for i in 0..y.nrows() {
-                let r = ky[(i, j)] - omega2[j] * my[(i, j)];
+            for i in 0..yc.nrows() {
+                let r = ky[(i, j)] - w2 * my[(i, j)];
                 r2 += r * r;
                 k2 += ky[(i, j)] * ky[(i, j)];
                 m2 += my[(i, j)] * my[(i, j)];
             }
-            let denom = k2.sqrt().max(omega2[j].abs().max(floor) * m2.sqrt());
-            if denom > 0.0 {
+            let denom = k2.sqrt().max(w2.abs().max(floor) * m2.sqrt());
+            out.push(if denom > 0.0 {
                 r2.sqrt() / denom
             } else {
                 f64::INFINITY
-            }
-        })
-        .collect()
+            });
+        }
+        start += w;
+    }
+    out
 }
 
-/// Runs block Lanczos until `need` Ritz pairs in the slice pass the residual test or
-/// the basis reaches `max_dim`; returns all accepted pairs.
+/// Relative eigenvalue-error estimate of a Ritz pair from the block recurrence:
+/// $\|T\varphi - \theta\varphi\|_M = \|R_{j+1} s_{\text{last}}\|$ maps to an error
+/// $\approx \|R_{j+1} s_{\text{last}}\|/\theta^2$ in $\omega^2$, divided by $\max(|\omega^2|, \omega_f^2)$.
+fn estimate(r: MatRef<'_, f64>, s_last: MatRef<'_, f64>, i: usize, th: f64, om2: f64, floor: f64) -> f64 {
+    let b = r.nrows();
+    let mut est = 0.0;
+    for row in 0..b {
+        let mut acc = 0.0;
+        for col in row..b {
+            acc += r[(row, col)] * s_last[(col, i)];
+        }
+        est += acc * acc;
+    }
+    est.sqrt() / (th * th * om2.abs().max(floor))
+}
+
+/// Runs thick-restart block Lanczos until `need` Ritz pairs in the slice pass the
+/// residual test; returns all accepted pairs (Ritz vectors in `vectors`).
+///
+/// The basis holds at most `max_dim` columns. When it is full, the `keep` Ritz vectors
+/// nearest the wanted window (converged ones included) are kept as the new start of the
+/// basis, $V \leftarrow V S_k$, $H \leftarrow \operatorname{diag}(\theta_k)$ with the coupling
+/// $R\,S_{\text{last},k}$ to the current residual block, which continues the recurrence.
+/// True residuals ($\|K\varphi - \omega^2 M\varphi\|$, a sparse product per pair) are only
+/// computed for Ritz pairs whose recurrence estimate has converged.
 pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
     let n = task.k.nrows();
     let par = task.par;
@@ -361,25 +394,28 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
     let b = task.block.min(free).max(1);
     let cap = task.max_dim.min(free).max(b);
     let sigma = task.factor.sigma();
+    let trace = std::env::var_os("WR_MODAL_TRACE").is_some();
     let mut out = LanczosRun {
         omega2: Vec::new(),
         vectors: Mat::zeros(0, 0),
         residuals: Vec::new(),
         solves: 0,
         blocks: 0,
+        restarts: 0,
         t_solve: 0.0,
         t_orth: 0.0,
         t_ritz: 0.0,
     };
     let mut rng = Rng::new(task.seed);
-    let mut v = Mat::<f64>::zeros(n, cap);
-    let mut h = Mat::<f64>::zeros(cap, cap);
+    // Room for one block beyond `cap`: the residual block that continues a restart.
+    let mut v = Mat::<f64>::zeros(n, cap + b);
+    let mut mv = Mat::<f64>::zeros(n, cap + b);
+    let mut h = Mat::<f64>::zeros(cap + b, cap + b);
 
     let t0 = Instant::now();
     let mut w = Mat::from_fn(n, b, |_, _| rng.next());
     let mlocked = spmm(task.m, task.locked, par);
     let locked: Basis<'_> = (task.locked, mlocked.as_ref());
-    let mut mv = Mat::<f64>::zeros(n, cap);
     project_out(&mut w, &[locked], par);
     let (_, mut mv_last) = orthonormalize(&mut w, task.m, &[locked], &mut rng, par);
     v.subcols_mut(0, b).copy_from(&w);
@@ -387,6 +423,9 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
     let mut q = b;
     out.t_orth += t0.elapsed().as_secs_f64();
     let mut next_check = 0usize;
+    let mut restarts = 0usize;
+    let max_restarts = 30usize;
+    let in_window = |om2: f64| om2 >= task.lo && om2 < task.accept_hi;
     loop {
         let t0 = Instant::now();
         let mut w = mv_last;
@@ -396,17 +435,18 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
         out.t_solve += t0.elapsed().as_secs_f64();
 
         let t0 = Instant::now();
-        let basis = v.subcols(0, q);
-        let kb: Basis<'_> = (basis, mv.subcols(0, q));
-        let hcol = project_out(&mut w, &[kb, locked], par);
-        h.submatrix_mut(0, q - b, q, b).copy_from(&hcol);
-        let (r, mw) = orthonormalize(&mut w, task.m, &[kb, locked], &mut rng, par);
+        let (r, mw) = {
+            let kb: Basis<'_> = (v.subcols(0, q), mv.subcols(0, q));
+            let hcol = project_out(&mut w, &[kb, locked], par);
+            h.submatrix_mut(0, q - b, q, b).copy_from(&hcol);
+            orthonormalize(&mut w, task.m, &[kb, locked], &mut rng, par)
+        };
         out.t_orth += t0.elapsed().as_secs_f64();
 
-        let t0 = Instant::now();
-        let last = q + b > cap;
+        let full = q + b > cap;
+        let give_up = full && restarts >= max_restarts;
         // A basis of q vectors holds at most q Ritz pairs: skip Rayleigh–Ritz until q ≥ need.
-        if q < task.need && !last {
+        if q < task.need && !full {
             v.subcols_mut(q, b).copy_from(&w);
             mv.subcols_mut(q, b).copy_from(&mw);
             h.submatrix_mut(q, q - b, b, b).copy_from(&r);
@@ -415,46 +455,65 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
             q += b;
             continue;
         }
+        let t0 = Instant::now();
         let (theta, s) = ritz(h.submatrix(0, 0, q, q))?;
+        let s_last = s.subrows(q - b, b);
         let mut cand = Vec::new();
         for (i, &th) in theta.iter().enumerate() {
             if th == 0.0 || !th.is_finite() {
                 continue;
             }
             let om2 = sigma + 1.0 / th;
-            if om2 < task.lo || om2 >= task.accept_hi {
+            if !in_window(om2) {
                 continue;
             }
-            let mut est = 0.0;
-            for row in 0..b {
-                let mut acc = 0.0;
-                for col in 0..b {
-                    acc += r[(row, col)] * s[(q - b + col, i)];
-                }
-                est += acc * acc;
-            }
-            if est.sqrt() <= task.tol * th.abs() || last {
+            // Half the tolerance: the estimate is within a small factor of the true residual.
+            if estimate(r.as_ref(), s_last, i, th, om2, task.floor) <= 0.5 * task.tol || give_up {
                 cand.push(i);
             }
         }
         out.t_ritz += t0.elapsed().as_secs_f64();
         let in_slice = |i: &usize| sigma + 1.0 / theta[*i] < task.hi;
         let cand_in = cand.iter().filter(|i| in_slice(i)).count();
-        if (cand_in >= task.need && out.blocks >= next_check) || last {
+        if (cand_in >= task.need && out.blocks >= next_check) || give_up {
             let t0 = Instant::now();
             let sel = Mat::from_fn(q, cand.len(), |i, j| s[(i, cand[j])]);
             let mut y = Mat::<f64>::zeros(n, cand.len());
-            matmul(y.as_mut(), Accum::Replace, basis, sel.as_ref(), 1.0, par);
+            matmul(
+                y.as_mut(),
+                Accum::Replace,
+                v.subcols(0, q),
+                sel.as_ref(),
+                1.0,
+                par,
+            );
+            // Purification z = T y / θ = y + W R s_last / θ (W: the next block): one more
+            // application of T, for free, removes the high-frequency error of y, so that
+            // Kz − ω²Mz = −M W R s_last / θ² is the recurrence residual itself.
+            let sl = Mat::from_fn(b, cand.len(), |i, j| s[(q - b + i, cand[j])] / theta[cand[j]]);
+            let mut c = Mat::<f64>::zeros(b, cand.len());
+            matmul(c.as_mut(), Accum::Replace, r.as_ref(), sl.as_ref(), 1.0, par);
+            matmul(y.as_mut(), Accum::Add, w.as_ref(), c.as_ref(), 1.0, par);
+            let my = spmm(task.m, y.as_ref(), par);
+            for j in 0..y.ncols() {
+                let nrm = dot(y.col(j), my.col(j)).max(0.0).sqrt();
+                if nrm > 0.0 {
+                    for i in 0..n {
+                        y[(i, j)] /= nrm;
+                    }
+                }
+            }
+            drop(my);
             let om2: Vec<f64> = cand.iter().map(|&i| sigma + 1.0 / theta[i]).collect();
             let res = residuals(task.k, task.m, y.as_ref(), &om2, task.floor, par);
             let ok: Vec<usize> = (0..cand.len()).filter(|&j| res[j] <= task.tol).collect();
             let ok_in = ok.iter().filter(|&&j| om2[j] < task.hi).count();
-            if std::env::var_os("WR_MODAL_TRACE").is_some() {
+            if trace {
                 let worst = res.iter().fold(0.0f64, |a, &b| a.max(b));
                 let best = res.iter().fold(f64::INFINITY, |a, &b| a.min(b));
                 eprintln!(
                     "    q {q} b {b} need {} cand {} cand_in {cand_in} ok {} ok_in {ok_in} res {best:.1e}..{worst:.1e} \
-                     solve {:.1} orth {:.1} ritz {:.1}",
+                     restarts {restarts} solve {:.1} orth {:.1} ritz {:.1}",
                     task.need,
                     cand.len(),
                     ok.len(),
@@ -464,14 +523,78 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
                 );
             }
             out.t_ritz += t0.elapsed().as_secs_f64();
-            if ok_in >= task.need || last {
+            if ok_in >= task.need || give_up {
                 out.omega2 = ok.iter().map(|&j| om2[j]).collect();
                 out.residuals = ok.iter().map(|&j| res[j]).collect();
-                out.vectors = Mat::from_fn(n, ok.len(), |i, j| y[(i, ok[j])]);
+                if ok.len() == cand.len() {
+                    out.vectors = y;
+                } else {
+                    out.vectors = Mat::from_fn(n, ok.len(), |i, j| y[(i, ok[j])]);
+                }
                 return Ok(out);
             }
             // True residuals cost a sparse product per candidate: back off after a miss.
-            next_check = out.blocks + 3;
+            next_check = out.blocks + 2;
+        }
+        if full {
+            // Thick restart: keep the Ritz vectors nearest the wanted window.
+            let t0 = Instant::now();
+            let mut order: Vec<usize> = (0..q)
+                .filter(|&i| theta[i].is_finite() && theta[i] != 0.0)
+                .collect();
+            let dist = |i: usize| {
+                let om2 = sigma + 1.0 / theta[i];
+                if om2 < task.lo {
+                    (task.lo - om2) / (task.hi - task.lo)
+                } else if om2 >= task.hi {
+                    (om2 - task.hi) / (task.hi - task.lo)
+                } else {
+                    0.0
+                }
+            };
+            order.sort_by(|&x, &y| {
+                dist(x)
+                    .total_cmp(&dist(y))
+                    .then(theta[y].abs().total_cmp(&theta[x].abs()))
+            });
+            let keep = (task.need + 2 * b)
+                .max(cap / 2)
+                .min(cap.saturating_sub(2 * b))
+                .max(1)
+                .min(order.len());
+            order.truncate(keep);
+            let sk = Mat::from_fn(q, keep, |i, j| s[(i, order[j])]);
+            let mut y = Mat::<f64>::zeros(n, keep);
+            matmul(y.as_mut(), Accum::Replace, v.subcols(0, q), sk.as_ref(), 1.0, par);
+            v.subcols_mut(0, keep).copy_from(&y);
+            matmul(
+                y.as_mut(),
+                Accum::Replace,
+                mv.subcols(0, q),
+                sk.as_ref(),
+                1.0,
+                par,
+            );
+            mv.subcols_mut(0, keep).copy_from(&y);
+            drop(y);
+            // Coupling of the kept vectors to the residual block: R · S_last,k.
+            let mut c = Mat::<f64>::zeros(b, keep);
+            let sl = Mat::from_fn(b, keep, |i, j| s[(q - b + i, order[j])]);
+            matmul(c.as_mut(), Accum::Replace, r.as_ref(), sl.as_ref(), 1.0, par);
+            h.fill(0.0);
+            for (j, &i) in order.iter().enumerate() {
+                h[(j, j)] = theta[i];
+            }
+            h.submatrix_mut(keep, 0, b, keep).copy_from(&c);
+            h.submatrix_mut(0, keep, keep, b).copy_from(c.transpose());
+            v.subcols_mut(keep, b).copy_from(&w);
+            mv.subcols_mut(keep, b).copy_from(&mw);
+            mv_last = mw;
+            q = keep + b;
+            restarts += 1;
+            out.restarts += 1;
+            out.t_orth += t0.elapsed().as_secs_f64();
+            continue;
         }
         v.subcols_mut(q, b).copy_from(&w);
         mv.subcols_mut(q, b).copy_from(&mw);

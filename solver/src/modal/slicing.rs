@@ -226,7 +226,14 @@ pub fn real_modes(k: &Csc, m: &Csc, opts: &RealModeOptions<'_>) -> Result<RealMo
             nb: n_hi,
         },
     )?;
-    let mut found: Vec<Pair> = Vec::with_capacity(total);
+    let n = k.nrows();
+    // Every found mode is stored once, in one n × m matrix grown in place.
+    let mut found = Found {
+        phi: Mat::with_capacity(n, total + opts.block_size),
+        omega2: Vec::with_capacity(total),
+        residual: Vec::with_capacity(total),
+    };
+    found.phi.resize_with(n, 0, |_, _| 0.0);
     let mut done = 0usize;
     while let Some(s) = work.pop_front() {
         let c = s.nb.saturating_sub(s.na);
@@ -234,11 +241,6 @@ pub fn real_modes(k: &Csc, m: &Csc, opts: &RealModeOptions<'_>) -> Result<RealMo
             continue;
         }
         let mid = midpoint(s.a, s.b);
-        if c > opts.slice_target && c > 1 {
-            let (mid, nm) = cx.inertia(mid)?;
-            push_halves(&mut work, s, mid, nm);
-            continue;
-        }
         match solve_slice(&mut cx, &s, mid, c, &mut found)? {
             SliceResult::Done(c) => {
                 done += c;
@@ -272,22 +274,38 @@ pub fn real_modes(k: &Csc, m: &Csc, opts: &RealModeOptions<'_>) -> Result<RealMo
             }
         }
     }
-    found.retain(|f| f.0 >= lo && f.0 < hi);
-    found.sort_by(|x, y| x.0.total_cmp(&y.0));
-    if found.len() != total {
+    // Sort in place by ω², modes outside [lo, hi) last, then drop those.
+    let Found {
+        mut phi,
+        omega2: all_w2,
+        residual: all_res,
+    } = found;
+    let mut perm: Vec<usize> = (0..all_w2.len()).collect();
+    let inside = |w: f64| w >= lo && w < hi;
+    perm.sort_by(|&x, &y| {
+        inside(all_w2[y])
+            .cmp(&inside(all_w2[x]))
+            .then(all_w2[x].total_cmp(&all_w2[y]))
+    });
+    let kept = perm.iter().filter(|&&j| inside(all_w2[j])).count();
+    if kept != total {
         return Err(ModalError::NotConverged {
             lo,
             hi,
             expected: total,
-            found: found.len(),
+            found: kept,
         });
     }
-    if let (Some(cnt), true) = (opts.count, opts.count.is_some_and(|c| c < found.len())) {
-        found.truncate(cnt);
+    permute_columns(&mut phi, &perm);
+    let mut omega2: Vec<f64> = perm.iter().map(|&j| all_w2[j]).collect();
+    let mut keep = kept;
+    if let Some(cnt) = opts.count {
+        keep = keep.min(cnt);
     }
-    let n = k.nrows();
-    let mut vectors = Mat::from_fn(n, found.len(), |i, j| found[j].2[i]);
-    let omega2: Vec<f64> = found.iter().map(|f| f.0).collect();
+    omega2.truncate(keep);
+    drop(all_res);
+    phi.truncate(n, keep);
+    let mut vectors = phi;
     let t0 = Instant::now();
     lanczos::triangular_m_orthonormalize(&mut vectors, m, opts.par);
     let residuals = lanczos::residuals(k, m, vectors.as_ref(), &omega2, cx.floor, opts.par);
@@ -301,6 +319,44 @@ pub fn real_modes(k: &Csc, m: &Csc, opts: &RealModeOptions<'_>) -> Result<RealMo
         sigma_hi: hi,
         stats: cx.stats,
     })
+}
+
+/// Found modes: vectors (columns of `phi`), ω², residuals, in the order found.
+struct Found {
+    phi: Mat<f64>,
+    omega2: Vec<f64>,
+    residual: Vec<f64>,
+}
+
+/// Reorders columns in place so that new column t is old column `perm[t]` (one spare column).
+fn permute_columns(a: &mut Mat<f64>, perm: &[usize]) {
+    let n = a.nrows();
+    let mut visited = vec![false; perm.len()];
+    let mut tmp = vec![0.0; n];
+    for start in 0..perm.len() {
+        if visited[start] || perm[start] == start {
+            visited[start] = true;
+            continue;
+        }
+        for i in 0..n {
+            tmp[i] = a[(i, start)];
+        }
+        let mut t = start;
+        loop {
+            visited[t] = true;
+            let src = perm[t];
+            if src == start {
+                for i in 0..n {
+                    a[(i, t)] = tmp[i];
+                }
+                break;
+            }
+            for i in 0..n {
+                a[(i, t)] = a[(i, src)];
+            }
+            t = src;
+        }
+    }
 }
 
 fn hz(w2: f64) -> f64 {
@@ -331,28 +387,75 @@ fn push_halves(work: &mut VecDeque<Slice>, s: Slice, mid: f64, nm: usize) {
     });
 }
 
-/// Cuts $[a, b)$ into ⌈count/target⌉ pieces equally spaced in frequency.
+/// Cuts $[a, b)$ into slices of at most `slice_target` modes by bisection on inertia counts.
+///
+/// Each cut is placed where the count, interpolated linearly in frequency between the
+/// slice ends, splits the slice into whole multiples of the target; the factorization
+/// there gives the exact count. A cut that lands in a tight cluster (a narrow window
+/// around it, one extra inertia, holds more than a quarter of the target) is moved
+/// to the sparse side of the window, so that no slice boundary splits a cluster.
 fn initial_slices(cx: &mut Ctx<'_, '_>, s: Slice) -> Result<VecDeque<Slice>, ModalError> {
-    let c = s.nb.saturating_sub(s.na);
-    let pieces = c.div_ceil(cx.opts.slice_target).max(1);
-    let mut out = VecDeque::new();
-    let (fa, fb) = (s.a.max(0.0).sqrt(), s.b.sqrt());
-    let (mut a, mut na) = (s.a, s.na);
-    for p in 1..pieces {
-        let f = fa + (fb - fa) * p as f64 / pieces as f64;
-        let (x, nx) = cx.inertia(f * f)?;
-        if x > a && x < s.b {
-            out.push_back(Slice { a, na, b: x, nb: nx });
-            (a, na) = (x, nx);
+    let target = cx.opts.slice_target;
+    let mut todo = vec![s];
+    let mut out: Vec<Slice> = Vec::new();
+    while let Some(s) = todo.pop() {
+        let c = s.nb.saturating_sub(s.na);
+        if c <= target || c <= 1 {
+            out.push(s);
+            continue;
         }
+        let pieces = c.div_ceil(target);
+        let want = s.na + c * (pieces / 2) / pieces;
+        let (fa, fb) = (s.a.max(0.0).sqrt(), s.b.sqrt());
+        let t = (want - s.na) as f64 / c as f64;
+        let f = fa + (fb - fa) * t;
+        let mut x = if s.a < 0.0 && f * f <= 0.0 {
+            midpoint(s.a, s.b)
+        } else {
+            f * f
+        };
+        if !(x > s.a && x < s.b) {
+            x = midpoint(s.a, s.b);
+        }
+        let (mut x, mut nx) = cx.inertia(x)?;
+        if x > 0.0 && c > 8 {
+            // Cluster check: modes within ±0.25 % in frequency of the cut.
+            let d = 1.0025f64.powi(2);
+            let (y, ny) = cx.inertia((x * d).min(0.5 * (x + s.b)))?;
+            if ny.saturating_sub(nx) > target / 4 {
+                let (z, nz) = cx.inertia((x / d).max(0.5 * (x + s.a)))?;
+                // Move the cut to whichever side of the window has fewer modes near it.
+                if nx.saturating_sub(nz) < ny.saturating_sub(nx) {
+                    (x, nx) = (z, nz);
+                } else {
+                    (x, nx) = (y, ny);
+                }
+            }
+        }
+        if !(x > s.a && x < s.b) || nx <= s.na || nx >= s.nb {
+            // No progress from the interpolated cut: fall back to plain bisection.
+            let (m, nm) = cx.inertia(midpoint(s.a, s.b))?;
+            if !(m > s.a && m < s.b) {
+                out.push(s);
+                continue;
+            }
+            (x, nx) = (m, nm);
+        }
+        todo.push(Slice {
+            a: x,
+            na: nx,
+            b: s.b,
+            nb: s.nb,
+        });
+        todo.push(Slice {
+            a: s.a,
+            na: s.na,
+            b: x,
+            nb: nx,
+        });
     }
-    out.push_back(Slice {
-        a,
-        na,
-        b: s.b,
-        nb: s.nb,
-    });
-    Ok(out)
+    out.sort_by(|x, y| x.a.total_cmp(&y.a));
+    Ok(out.into())
 }
 
 /// Finds hi with at least `want` eigenvalues in $[lo, hi)$, then tightens it.
@@ -403,9 +506,6 @@ fn bracket(cx: &mut Ctx<'_, '_>, lo: f64, n_lo: usize, want: usize) -> Result<(f
     })
 }
 
-/// A converged pair: (ω², residual, vector).
-type Pair = (f64, f64, Vec<f64>);
-
 enum SliceResult {
     /// The slice holds its inertia count of found modes.
     Done(usize),
@@ -413,20 +513,20 @@ enum SliceResult {
     Split(f64, usize),
 }
 
-/// Runs Lanczos (with restarts and locking) on one slice with its shift at `mid`.
-/// Modes already in `found` count towards the slice; converged modes up to one slice
+/// Runs thick-restart Lanczos on one slice with its shift at `mid`. Modes already in
+/// `found` count towards the slice and are deflated; converged modes up to one slice
 /// width above it are added to `found` as well (they shorten the next slice).
 fn solve_slice(
     cx: &mut Ctx<'_, '_>,
     s: &Slice,
     mid: f64,
     c: usize,
-    found: &mut Vec<Pair>,
+    found: &mut Found,
 ) -> Result<SliceResult, ModalError> {
     let width = s.b - s.a;
-    let in_slice = |f: &Pair| f.0 >= s.a && f.0 < s.b;
+    let count_in = |f: &Found| f.omega2.iter().filter(|&&w| w >= s.a && w < s.b).count();
     let n = cx.k.nrows();
-    let mut have = found.iter().filter(|f| in_slice(f)).count();
+    let mut have = count_in(found);
     if have >= c {
         return Ok(SliceResult::Done(have));
     }
@@ -435,13 +535,17 @@ fn solve_slice(
     cx.stats.factorizations += 1;
     cx.stats.t_factor += t0.elapsed().as_secs_f64();
     cx.stats.slices += 1;
-    for attempt in 0..4 {
+    let b = cx.opts.block_size;
+    for attempt in 0..3 {
         let need = c - have;
-        let near: Vec<usize> = (0..found.len())
-            .filter(|&j| found[j].0 >= s.a - width && found[j].0 < s.b + 2.0 * width)
-            .collect();
-        let lock = Mat::from_fn(n, near.len(), |i, j| found[near[j]].2[i]);
-        let b = cx.opts.block_size.min(need.div_ceil(4).max(4));
+        // Slices are solved in ascending order, so the modes near this one form a tail of
+        // the store: deflate against that tail (a view, no copy).
+        let first = found
+            .omega2
+            .iter()
+            .position(|&w| w >= s.a - width)
+            .unwrap_or(found.omega2.len());
+        let lock = found.phi.as_ref().subcols(first, found.omega2.len() - first);
         let task = SliceTask {
             k: cx.k,
             m: cx.m,
@@ -450,11 +554,11 @@ fn solve_slice(
             hi: s.b,
             need,
             accept_hi: s.b + width,
-            locked: lock.as_ref(),
+            locked: lock,
             tol: cx.opts.tol,
             floor: cx.floor,
             block: b,
-            max_dim: (4 * need).max(need + 10 * b).max(20 * b),
+            max_dim: (3 * need).max(need + 8 * b).min(n),
             seed: 0x5eed ^ (s.a.to_bits() >> 3) ^ ((attempt as u64) << 40),
             par: cx.opts.par,
         };
@@ -464,18 +568,15 @@ fn solve_slice(
         cx.stats.t_solve += run.t_solve;
         cx.stats.t_orth += run.t_orth;
         cx.stats.t_ritz += run.t_ritz;
-        if attempt > 0 {
-            cx.stats.restarts += 1;
-        }
+        cx.stats.restarts += run.restarts + usize::from(attempt > 0);
         let got = run.omega2.len();
-        for j in 0..got {
-            found.push((
-                run.omega2[j],
-                run.residuals[j],
-                run.vectors.col(j).iter().copied().collect(),
-            ));
-        }
-        have = found.iter().filter(|f| in_slice(f)).count();
+        let m0 = found.phi.ncols();
+        found
+            .phi
+            .resize_with(n, m0 + got, |i, j| run.vectors[(i, j - m0)]);
+        found.omega2.extend_from_slice(&run.omega2);
+        found.residual.extend_from_slice(&run.residuals);
+        have = count_in(found);
         if have > c {
             return Err(ModalError::NotConverged {
                 lo: s.a,
