@@ -193,9 +193,16 @@ struct Track {
 pub fn track_modes(evals: &[Evaluation], mac_min: f64) -> Vec<Vec<Option<usize>>> {
     let mut tracks: Vec<Track> = Vec::new();
     let mut out = Vec::with_capacity(evals.len());
+    let mut active: Vec<bool> = vec![true; tracks.len()];
     for e in evals {
         let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
-        for (t, tr) in tracks.iter().enumerate() {
+        // Only tracks continued at the previous step are candidates: a mode that left the band
+        // (or lost its identity) starts a new track, and the work per step stays bounded.
+        for (t, tr) in tracks
+            .iter()
+            .enumerate()
+            .filter(|(t, _)| active.get(*t).copied().unwrap_or(false))
+        {
             for (i, m) in e.modes.iter().enumerate() {
                 let score = match (&tr.vector, &m.vector) {
                     (Some(a), Some(b)) if a.len() == b.len() => {
@@ -232,6 +239,7 @@ pub fn track_modes(evals: &[Evaluation], mac_min: f64) -> Vec<Vec<Option<usize>>
                 tracks[t].lambda = e.modes[*i].lambda;
             }
         }
+        active = row.iter().map(Option::is_some).collect();
         out.push(row);
     }
     out

@@ -31,6 +31,9 @@ struct Figure {
     tie_lateral: bool,
 }
 
+/// Points per figure sweep.
+const FIGURE_STEPS: usize = 9;
+
 const FIGURES: [Figure; 5] = [
     Figure {
         file: "fig5_mu",
@@ -108,7 +111,7 @@ fn run_figure(model: &ReducedStability, fig: &Figure, out: &Path) -> Result<Swee
         fig.param,
         nominal * fig.from_factor,
         nominal * fig.to_factor,
-        15,
+        FIGURE_STEPS,
         fig.log,
     );
     let opts = SweepOptions::default();
