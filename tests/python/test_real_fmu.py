@@ -1,6 +1,11 @@
-"""FMUs of the finite-element model (short-track example): fmpy validates and simulates both, and
-the stability outputs equal the reduced model's own evaluation (`wheelrail sweep`) at the same
-parameters."""
+"""FMUs of the finite-element model: fmpy validates and simulates both, and the stability outputs
+equal the reduced model's own evaluation (`wheelrail sweep`) at the same parameters.
+
+Not part of tests/python/run.sh yet: with the 314-coordinate reduced model of the short track the
+FMU's first step (state-space exponential and spectrum of a 628 × 628 matrix in the FMU's
+single-threaded dense kernels) takes minutes. Run it by hand with WHEELRAIL_REAL_FMU2/3 (from
+`wheelrail fmu --reduced ...`) and WHEELRAIL_REAL_SWEEP (a `wheelrail sweep --param mu --from 0.4
+--to 0.8 --steps 2 --csv` of the same reduced model)."""
 
 import csv
 import os
