@@ -63,7 +63,7 @@ fn part_masses_are_rho_v() {
         let u = indicator(sys, f, 0);
         form(&sys.mass, &u, &u)
     };
-    let rail = p.rho * rail_profile(p.crown_radius, 1.0).properties().area * p.rail_length;
+    let rail = p.rho * rail_profile(p.crown_radius, p.mesh_refinement).properties().area * p.rail_length;
     assert!((mass(&|q| q == Part::Rail) / rail - 1.0).abs() < 1e-9);
     let sleeper = p.sleeper_rho * p.sleeper_width * p.sleeper_length * p.sleeper_height;
     assert!((mass(&|q| q == Part::Sleeper(3)) / sleeper - 1.0).abs() < 1e-9);
