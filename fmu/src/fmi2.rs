@@ -278,37 +278,21 @@ pub unsafe extern "C" fn fmi2SetString(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut *mut c_void) -> c_int {
     call(c, "fmi2GetFMUstate", "FMUState", |inst| {
-        let slot = state.as_mut().ok_or("fmi2GetFMUstate: FMUstate is NULL")?;
-        let snap = inst.snapshot();
-        if slot.is_null() {
-            *slot = Box::into_raw(Box::new(snap)) as *mut c_void;
-        } else {
-            *(*slot as *mut Snapshot) = snap;
-        }
-        Ok(Status::Ok)
+        crate::state_api::get(inst, "fmi2GetFMUstate", state)
     }) as c_int
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, state: *mut c_void) -> c_int {
     call(c, "fmi2SetFMUstate", "FMUState", |inst| {
-        let snap = (state as *const Snapshot)
-            .as_ref()
-            .ok_or("fmi2SetFMUstate: FMUstate is NULL")?;
-        inst.restore(snap)
+        crate::state_api::set(inst, "fmi2SetFMUstate", state)
     }) as c_int
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut *mut c_void) -> c_int {
     call(c, "fmi2FreeFMUstate", "FMUState", |_| {
-        if let Some(slot) = state.as_mut() {
-            if !slot.is_null() {
-                drop(Box::from_raw(*slot as *mut Snapshot));
-                *slot = std::ptr::null_mut();
-            }
-        }
-        Ok(Status::Ok)
+        crate::state_api::free(state)
     }) as c_int
 }
 
@@ -319,11 +303,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     size: *mut usize,
 ) -> c_int {
     call(c, "fmi2SerializedFMUstateSize", "FMUState", |_| {
-        let snap = (state as *const Snapshot)
-            .as_ref()
-            .ok_or("fmi2SerializedFMUstateSize: FMUstate is NULL")?;
-        *size.as_mut().ok_or("fmi2SerializedFMUstateSize: size is NULL")? = snap.to_bytes().len();
-        Ok(Status::Ok)
+        crate::state_api::serialized_size("fmi2SerializedFMUstateSize", state, size)
     }) as c_int
 }
 
@@ -335,18 +315,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     size: usize,
 ) -> c_int {
     call(c, "fmi2SerializeFMUstate", "FMUState", |_| {
-        let snap = (state as *const Snapshot)
-            .as_ref()
-            .ok_or("fmi2SerializeFMUstate: FMUstate is NULL")?;
-        let data = snap.to_bytes();
-        if size != data.len() {
-            return Err(format!(
-                "fmi2SerializeFMUstate: size = {size}, but the state needs {} bytes",
-                data.len()
-            ));
-        }
-        slice_mut(bytes as *mut u8, size, "serializedState")?.copy_from_slice(&data);
-        Ok(Status::Ok)
+        crate::state_api::serialize("fmi2SerializeFMUstate", state, bytes as *mut u8, size)
     }) as c_int
 }
 

@@ -376,48 +376,28 @@ pub unsafe extern "C" fn fmi3DoStep(
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetFMUState(c: Inst, state: *mut *mut c_void) -> c_int {
     call(c, "fmi3GetFMUState", "FMUState", |inst| {
-        let slot = state.as_mut().ok_or("fmi3GetFMUState: FMUState is NULL")?;
-        let snap = inst.snapshot();
-        if slot.is_null() {
-            *slot = Box::into_raw(Box::new(snap)) as *mut c_void;
-        } else {
-            *(*slot as *mut Snapshot) = snap;
-        }
-        Ok(Status::Ok)
+        crate::state_api::get(inst, "fmi3GetFMUState", state)
     }) as c_int
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetFMUState(c: Inst, state: *mut c_void) -> c_int {
     call(c, "fmi3SetFMUState", "FMUState", |inst| {
-        let snap = (state as *const Snapshot)
-            .as_ref()
-            .ok_or("fmi3SetFMUState: FMUState is NULL")?;
-        inst.restore(snap)
+        crate::state_api::set(inst, "fmi3SetFMUState", state)
     }) as c_int
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeFMUState(c: Inst, state: *mut *mut c_void) -> c_int {
     call(c, "fmi3FreeFMUState", "FMUState", |_| {
-        if let Some(slot) = state.as_mut() {
-            if !slot.is_null() {
-                drop(Box::from_raw(*slot as *mut Snapshot));
-                *slot = std::ptr::null_mut();
-            }
-        }
-        Ok(Status::Ok)
+        crate::state_api::free(state)
     }) as c_int
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SerializedFMUStateSize(c: Inst, state: *mut c_void, size: *mut usize) -> c_int {
     call(c, "fmi3SerializedFMUStateSize", "FMUState", |_| {
-        let snap = (state as *const Snapshot)
-            .as_ref()
-            .ok_or("fmi3SerializedFMUStateSize: FMUState is NULL")?;
-        *size.as_mut().ok_or("fmi3SerializedFMUStateSize: size is NULL")? = snap.to_bytes().len();
-        Ok(Status::Ok)
+        crate::state_api::serialized_size("fmi3SerializedFMUStateSize", state, size)
     }) as c_int
 }
 
@@ -429,18 +409,7 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
     size: usize,
 ) -> c_int {
     call(c, "fmi3SerializeFMUState", "FMUState", |_| {
-        let snap = (state as *const Snapshot)
-            .as_ref()
-            .ok_or("fmi3SerializeFMUState: FMUState is NULL")?;
-        let data = snap.to_bytes();
-        if size != data.len() {
-            return Err(format!(
-                "fmi3SerializeFMUState: size = {size}, but the state needs {} bytes",
-                data.len()
-            ));
-        }
-        slice_mut(bytes, size, "serializedState")?.copy_from_slice(&data);
-        Ok(Status::Ok)
+        crate::state_api::serialize("fmi3SerializeFMUState", state, bytes, size)
     }) as c_int
 }
 

@@ -16,6 +16,7 @@ pub mod package;
 pub mod resources;
 pub mod snapshot;
 pub mod state;
+mod state_api;
 pub mod synthetic;
 pub mod variables;
 pub mod xml;
