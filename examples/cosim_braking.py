@@ -138,12 +138,14 @@ class Vehicle:
         self.v -= a * dt
         self.omega = max(0.0, self.omega + alpha * dt)
         self.t = t + dt
+        over = self.needed_force(self.t) > self.mu() * self.N  # at the new position and time
         if self.sliding:
             if self.omega * self.r >= self.v:  # slip closed: adhesion regained if the demand fits
                 self.omega = self.v / self.r
-                self.sliding = self.needed_force(self.t) > self.mu() * self.N
+                self.sliding = over
         else:
             self.omega = self.v / self.r
+            self.sliding = over
 
 
 def run(fmu_path, vehicle, step_size, substeps, max_steps, v_stop):
