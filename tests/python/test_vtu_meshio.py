@@ -8,13 +8,13 @@ import meshio
 import pytest
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-BIN = os.path.join(ROOT, "target", "release", "wheelrail")
+BIN = os.environ.get("WHEELRAIL_BIN") or os.path.join(ROOT, "target", "release", "wheelrail")
 
 
 @pytest.fixture(scope="module")
 def vtu_dir(tmp_path_factory):
     if not os.path.exists(BIN):
-        pytest.skip("target/release/wheelrail not built")
+        pytest.skip(f"{BIN} not built")
     out = tmp_path_factory.mktemp("vtu")
     subprocess.run(
         [BIN, "modes", "--count", "3", "--vtu", str(out),
