@@ -17,9 +17,11 @@ def vtu_dir(tmp_path_factory):
         pytest.skip(f"{BIN} not built")
     out = tmp_path_factory.mktemp("vtu")
     subprocess.run(
+        # The CLI checks each --set against the values set so far: shrink the wheel span before
+        # the rail.
         [BIN, "modes", "--count", "3", "--vtu", str(out),
-         "--set", "band_hi_hz=400", "--set", "basis_hz=800", "--set", "rail_length=6",
-         "--set", "bogie_spacing=2.6", "--set", "wheelbase=1.2", "--set", "mesh_refinement=0.25"],
+         "--set", "band_hi_hz=400", "--set", "basis_hz=800", "--set", "bogie_spacing=2.6",
+         "--set", "wheelbase=1.2", "--set", "rail_length=6", "--set", "mesh_refinement=0.25"],
         check=True)
     return out
 
