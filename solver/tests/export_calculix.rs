@@ -1,14 +1,13 @@
 //! Cross-check of the `.inp` export against CalculiX: the first 30 real frequencies of a wheel on
 //! its hub springs and of a short track with four wheels, computed by `ccx` from the exported
-//! deck and by wheelrail. Needs `ccx` on the PATH (Debian `calculix-ccx`; tests/run_all.sh
-//! installs it); release-mode slow suite (`--ignored`).
+//! deck and by wheelrail, must agree within 0.5 % (the modes carried by the springs within 5e-4).
+//! Needs `ccx` on the PATH (Debian `calculix-ccx`; tests/run_all.sh installs it); release-mode
+//! slow suite (`--ignored`).
 //!
-//! The modes carried by the springs (the wheel's six suspension modes) agree within 5e-4: the
-//! deck's springs, masses and geometry are those wheelrail solves. The elastic modes do not meet
-//! the 0.5 % target on these coarse meshes: ccx's C3D8I is softer than wheelrail's Wilson–Taylor
-//! element (9 bubble modes, Taylor's centre-Jacobian correction) on the distorted wheel
-//! elements, by up to 6 % at 2–3 kHz with 24 segments, while ccx's C3D8 is stiffer still; the
-//! test asserts that bracket, [ccx C3D8I, +`ELASTIC_BOUND`].
+//! Both codes use 8-node hexahedra with incompatible modes, but not the same variant: on the
+//! distorted elements of a coarse revolved wheel (17 segments) they differ by up to 12 % at
+//! 2–3 kHz. The difference falls as h² (1.8 % with 60 segments, 0.47 % with 120 segments and
+//! twice the cross-section density), so the wheel is meshed at mesh_refinement 2 (72 360 DOF).
 
 use std::path::Path;
 use std::process::Command;
@@ -24,13 +23,13 @@ const MODES: usize = 30;
 /// Modes below this frequency are suspension (spring) modes.
 const SPRING_MODE_HZ: f64 = 50.0;
 const SPRING_TOLERANCE: f64 = 5e-4;
-/// Upper bound of the elastic-mode excess over ccx's C3D8I (formulation difference, see above).
-const ELASTIC_BOUND: f64 = 0.07;
+const ELASTIC_TOLERANCE: f64 = 5e-3;
 
-/// One wheel (coarse: 24 segments) held by its hub springs.
+/// One wheel (120 segments) held by its hub springs.
 fn wheel_only() -> (Parameters, System) {
     let mut m = Model::default();
-    m.set("wheel_segments", 24.0).unwrap();
+    m.set("wheel_segments", 60.0).unwrap();
+    m.set("mesh_refinement", 2.0).unwrap();
     let mut mesh = Mesh::default();
     build_wheel(&m.params, 0, 0.0, &mut mesh).expect("wheel meshes");
     mesh.sort_by_x();
@@ -38,8 +37,7 @@ fn wheel_only() -> (Parameters, System) {
     (m.params, sys)
 }
 
-/// A 6 m track, 10 sleepers, the four wheels close together; the coarsest mesh allowed for a
-/// 400 Hz band.
+/// A 6 m track, 10 sleepers, the four wheels close together, for a 400 Hz band.
 fn short_track() -> (Parameters, System) {
     let mut m = Model::default();
     for (k, v) in [
@@ -48,7 +46,7 @@ fn short_track() -> (Parameters, System) {
         ("rail_length", 6.0),
         ("bogie_spacing", 2.6),
         ("wheelbase", 1.2),
-        ("mesh_refinement", 0.25),
+        ("mesh_refinement", 0.5),
     ] {
         m.set(k, v).unwrap();
     }
@@ -65,9 +63,10 @@ fn wheelrail_frequencies(p: &Parameters, sys: &System) -> Vec<f64> {
         block_size: 8,
         ..Default::default()
     };
-    real_modes(&k, &sys.mass, &opts)
-        .expect("real modes")
-        .frequencies_hz()
+    let t = std::time::Instant::now();
+    let r = real_modes(&k, &sys.mass, &opts).expect("real modes");
+    println!("wheelrail real modes: {:.1} s", t.elapsed().as_secs_f64());
+    r.frequencies_hz()
 }
 
 /// Frequencies (cycles/time) of the EIGENVALUE OUTPUT table of a CalculiX `.dat` file.
@@ -112,7 +111,7 @@ fn ccx_frequencies(dir: &Path, job: &str, deck: &str) -> Vec<f64> {
 fn compare(name: &str, p: &Parameters, sys: &System) {
     println!("{name}: {} DOF", sys.dofs());
     let deck = write_inp(&sys.mesh, &sys.contacts, p, &InpOptions::default()).unwrap();
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("calculix");
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("calculix").join(name);
     let ours = wheelrail_frequencies(p, sys);
     let theirs = ccx_frequencies(&dir, name, &deck);
     assert!(theirs.len() >= MODES, "ccx gave {} frequencies", theirs.len());
@@ -133,7 +132,7 @@ fn compare(name: &str, p: &Parameters, sys: &System) {
             );
         } else {
             assert!(
-                d > -5e-3 && d < ELASTIC_BOUND,
+                d.abs() < ELASTIC_TOLERANCE,
                 "{name}: elastic mode {}: {d:.3e}",
                 i + 1
             );

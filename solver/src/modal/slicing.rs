@@ -387,6 +387,9 @@ fn push_halves(work: &mut VecDeque<Slice>, s: Slice, mid: f64, nm: usize) {
     });
 }
 
+/// Largest ratio $b / \max(|a|, \omega_f^2)$ of a slice's ends (ω², so a factor 3 in frequency).
+const MAX_SLICE_RATIO: f64 = 9.0;
+
 /// Cuts $[a, b)$ into slices of at most `slice_target` modes by bisection on inertia counts.
 ///
 /// Each cut is placed where the count, interpolated linearly in frequency between the
@@ -400,6 +403,27 @@ fn initial_slices(cx: &mut Ctx<'_, '_>, s: Slice) -> Result<VecDeque<Slice>, Mod
     let mut out: Vec<Slice> = Vec::new();
     while let Some(s) = todo.pop() {
         let c = s.nb.saturating_sub(s.na);
+        if c > 1 && s.b > MAX_SLICE_RATIO * s.a.abs().max(cx.floor) {
+            // A slice spanning a wide range of ω² puts the modes at its low end in a tight
+            // cluster of θ = 1/(ω² − σ) around the shift's far side, where Lanczos resolves them
+            // slowly: cut it at the geometric mean first, whatever its count.
+            let (x, nx) = cx.inertia((s.a.abs().max(cx.floor) * s.b).sqrt())?;
+            if x > s.a && x < s.b {
+                todo.push(Slice {
+                    a: x,
+                    na: nx,
+                    b: s.b,
+                    nb: s.nb,
+                });
+                todo.push(Slice {
+                    a: s.a,
+                    na: s.na,
+                    b: x,
+                    nb: nx,
+                });
+                continue;
+            }
+        }
         if c <= target || c <= 1 {
             out.push(s);
             continue;
