@@ -123,3 +123,22 @@ fn malformed_matrix_files_are_refused() {
         &["K.mtx", "symmetric"],
     );
 }
+
+#[test]
+fn set_overrides_are_checked_together_whatever_their_order() {
+    let shrink = ["rail_length=6", "bogie_spacing=2.6", "wheelbase=1.2"];
+    for first in 0..shrink.len() {
+        let mut args = vec!["model"];
+        for k in 0..shrink.len() {
+            args.extend(["--set", shrink[(first + k) % shrink.len()]]);
+        }
+        let (code, text, err) = wheelrail(&args);
+        assert_eq!(code, 0, "{args:?}: {err}");
+        assert!(text.contains("\"rail_length\": 6.0"), "{text}");
+    }
+    // The combination is still checked: wheels beyond the rail ends are refused.
+    refused(
+        &["model", "--set", "bogie_spacing=2.6", "--set", "rail_length=3"],
+        &["rail_length"],
+    );
+}

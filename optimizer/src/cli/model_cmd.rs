@@ -17,6 +17,19 @@ pub fn load_model(source: &ModelSource) -> Result<Model, CliError> {
             .set_assignment(assignment)
             .map_err(|e| CliError::Input(format!("--set {assignment}: {e}")))?;
     }
+    // Relations between parameters are checked once every override is in, so that the order of
+    // the `--set` options does not matter.
+    model.check_consistency().map_err(|e| {
+        let origin = match &source.model {
+            Some(path) => path.display().to_string(),
+            None => "the default model".into(),
+        };
+        if source.set.is_empty() {
+            CliError::Input(format!("{origin}: {e}"))
+        } else {
+            CliError::Input(format!("{origin} with the --set overrides: {e}"))
+        }
+    })?;
     Ok(model)
 }
 

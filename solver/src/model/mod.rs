@@ -131,7 +131,8 @@ impl Model {
         Ok(())
     }
 
-    /// Applies `NAME=VALUE` (as given to `--set`); booleans accept true/false.
+    /// Applies `NAME=VALUE` (as given to `--set`); booleans accept true/false. Checks the value
+    /// against its own range only: call [`Model::check_consistency`] once all are applied.
     pub fn set_assignment(&mut self, assignment: &str) -> Result<(), ModelError> {
         let Some((name, value)) = assignment.split_once('=') else {
             return Err(ModelError::WrongType {
@@ -154,8 +155,7 @@ impl Model {
                 expected: "a number".into(),
             });
         };
-        self.set(name, v)?;
-        self.check_consistency()
+        self.set(name, v)
     }
 
     /// Checks relations between parameters (band order, mesh fine enough for the band, geometry).
