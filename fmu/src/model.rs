@@ -27,6 +27,12 @@ pub enum ModelError {
     },
     #[error("`{name}` = {value} is not a finite number")]
     NotFinite { name: &'static str, value: f64 },
+    #[error(
+        "the linear response overflowed at t = {time} s (growth_index = {growth_index}): an unstable \
+         mode has grown beyond what floating point holds; the state is kept at the last finite step \
+         (reset, or lower initial_disturbance or the run length)"
+    )]
+    Overflow { time: f64, growth_index: f64 },
     #[error("`{name}` = {value} is outside its range [{min}, {max}]")]
     OutOfRange {
         name: &'static str,
@@ -234,6 +240,12 @@ impl WheelRail {
         let growth = self.sim.prepare(&self.reduced, &point)?.max_growth_rate;
         let r = self.inputs();
         let x = self.sim.step(&self.reduced, &point, &self.data.x, &r, h)?;
+        if x.iter().any(|v| !v.is_finite()) {
+            return Err(ModelError::Overflow {
+                time: self.data.time,
+                growth_index: self.data.growth_index,
+            });
+        }
         self.data.x = x;
         self.data.time += h;
         self.data.growth_index += growth.max(0.0) * h;
@@ -272,4 +284,34 @@ impl WheelRail {
 
 fn start_values(table: &[Variable]) -> Vec<f64> {
     table.iter().map(|v| v.start.unwrap_or(0.0)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An unstable run that outgrows floating point stops with an error and keeps its last
+    /// finite state, instead of returning NaN outputs with an OK status.
+    #[test]
+    fn overflowing_response_is_an_error_and_keeps_the_last_finite_state() {
+        let mut m = WheelRail::new(crate::synthetic::reduced_model()).expect("model");
+        m.set(vr::MU, VarType::Real, 0.8, Phase::Setup).expect("mu");
+        m.initialize(0.0).expect("initialize");
+        let rate = m.get(vr::MAX_GROWTH, VarType::Real).unwrap();
+        assert!(rate > 0.0, "the synthetic model is unstable at mu = 0.8");
+        // exp(rate·h) = e^200 per step overflows f64 within a few steps.
+        let h = 200.0 / rate;
+        let mut failure = None;
+        for _ in 0..10 {
+            if let Err(e) = m.step(h) {
+                failure = Some(e);
+                break;
+            }
+        }
+        let e = failure.expect("the response overflows");
+        assert!(matches!(e, ModelError::Overflow { .. }), "{e}");
+        assert!(m.data.x.iter().all(|v| v.is_finite()));
+        let force = m.get(vr::CONTACT_FORCE, VarType::Real).unwrap();
+        assert!(force.is_finite());
+    }
 }
