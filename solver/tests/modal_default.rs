@@ -65,6 +65,15 @@ fn default_model_modes_below_2400_hz() {
         f_max_hz: Some(f_max),
         tol: env_f64("WR_TOL", 1e-6),
         progress: Some(&cb),
+        sigma_lo: match std::env::var("WR_FMIN") {
+            Ok(f) => (2.0 * std::f64::consts::PI * f.parse::<f64>().expect("WR_FMIN in Hz")).powi(2),
+            Err(_) => RealModeOptions::default().sigma_lo,
+        },
+        par: if std::env::var("WR_PAR").is_ok() {
+            faer::Par::rayon(0)
+        } else {
+            faer::Par::Seq
+        },
         ..Default::default()
     };
     let modes = real_modes(&k, &sys.mass, &opts).expect("real modes");

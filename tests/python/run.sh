@@ -13,7 +13,7 @@ if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
-    fmpy pytest meshio matplotlib "dask[distributed]"
+    fmpy pytest meshio scipy matplotlib "dask[distributed]"
 (cd "$root" && cargo build --release -p wheelrail-fmu --lib --example synthetic_fmus && cargo build --release -p wheelrail --bin wheelrail)
 out="$root/target/fmu-python"
 "$target/release/examples/synthetic_fmus" "$out"

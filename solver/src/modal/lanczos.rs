@@ -55,6 +55,10 @@ pub(crate) struct LanczosRun {
     pub blocks: usize,
     /// Thick restarts.
     pub restarts: usize,
+    /// The run stopped early: the true residuals stopped improving although the recurrence
+    /// estimates had converged (the pairs returned are those that passed). Splitting the
+    /// slice, which moves the shift, is the remedy.
+    pub stagnated: bool,
     pub t_solve: f64,
     pub t_orth: f64,
     pub t_ritz: f64,
@@ -402,6 +406,7 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
         solves: 0,
         blocks: 0,
         restarts: 0,
+        stagnated: false,
         t_solve: 0.0,
         t_orth: 0.0,
         t_ritz: 0.0,
@@ -423,6 +428,8 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
     let mut q = b;
     out.t_orth += t0.elapsed().as_secs_f64();
     let mut next_check = 0usize;
+    // True-residual checks that failed without raising the number of accepted pairs.
+    let (mut best_ok, mut fruitless_checks) = (0usize, 0usize);
     let mut restarts = 0usize;
     let max_restarts = 30usize;
     let in_window = |om2: f64| om2 >= task.lo && om2 < task.accept_hi;
@@ -523,7 +530,13 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
                 );
             }
             out.t_ritz += t0.elapsed().as_secs_f64();
-            if ok_in >= task.need || give_up {
+            if ok_in > best_ok {
+                (best_ok, fruitless_checks) = (ok_in, 0);
+            } else {
+                fruitless_checks += 1;
+            }
+            out.stagnated = fruitless_checks >= MAX_FRUITLESS_CHECKS && ok_in < task.need;
+            if ok_in >= task.need || give_up || out.stagnated {
                 out.omega2 = ok.iter().map(|&j| om2[j]).collect();
                 out.residuals = ok.iter().map(|&j| res[j]).collect();
                 if ok.len() == cand.len() {
@@ -604,6 +617,10 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
         q += b;
     }
 }
+
+/// Failed true-residual checks in a row, with no more pairs accepted than before, after which
+/// a run gives up on its shift (see [`LanczosRun::stagnated`]).
+const MAX_FRUITLESS_CHECKS: usize = 4;
 
 /// Eigen-decomposition of the symmetrized projected matrix.
 fn ritz(h: MatRef<'_, f64>) -> Result<(Vec<f64>, Mat<f64>), ModalError> {

@@ -612,7 +612,8 @@ fn solve_slice(
         if have == c {
             return Ok(SliceResult::Done(c));
         }
-        if got == 0 {
+        if got == 0 || (run.stagnated && c > 1) {
+            // A stagnating shift is not helped by a fresh start at the same shift: split.
             break;
         }
     }

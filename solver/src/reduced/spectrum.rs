@@ -58,8 +58,17 @@ pub(crate) fn spectrum_of(
     n: usize,
     band: [f64; 2],
 ) -> Result<ReducedSpectrum, ReducedError> {
+    // Balanced and time-scaled: with x̃ = diag(ω₀ I, I) x the matrix A/ω₀ becomes
+    // [[0, I], [−M⁻¹K/ω₀², −M⁻¹C/ω₀]], whose blocks are all of order one (plain A/ω₀ has blocks
+    // of order 1/ω₀ and ω₀, on which the Schur iteration can take very many sweeps). The
+    // eigenvalues are those of A/ω₀; the top half of an eigenvector is still proportional to q.
     let w0 = ss.omega_scale;
-    let scaled = Mat::from_fn(2 * n, 2 * n, |i, j| ss.a[(i, j)] / w0);
+    let scaled = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => 0.0,
+        (true, false) => ss.a[(i, j)],
+        (false, true) => ss.a[(i, j)] / (w0 * w0),
+        (false, false) => ss.a[(i, j)] / w0,
+    });
     let eig = dense::eigen_real(scaled.as_ref()).map_err(ReducedError::Eigen)?;
     let mut modes = Vec::new();
     for (k, s) in eig.values.iter().enumerate() {
