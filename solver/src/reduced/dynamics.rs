@@ -21,7 +21,7 @@
 
 use super::isolate::isolated;
 use super::spectrum::{spectrum_of, ReducedSpectrum};
-use super::{dense, expm, ReducedError, ReducedModel};
+use super::{dense, expm, truncate, ReducedError, ReducedModel};
 use crate::model::Parameters;
 use faer::Mat;
 
@@ -36,6 +36,12 @@ pub struct StateSpace {
     pub omega_scale: f64,
     pub k_h: f64,
     pub mu_eff: f64,
+    /// Eigenvalues removed by [`StateSpace::truncate_above`] (0 before).
+    pub dropped: usize,
+    /// Largest Re λ of the removed eigenvalues (1/s; −∞ if none).
+    pub dropped_max_growth_rate: f64,
+    /// Spectral projector on the removed eigenvalues, applied at every step.
+    dropped_projector: Option<Mat<f64>>,
 }
 
 impl StateSpace {
@@ -81,7 +87,53 @@ impl StateSpace {
             omega_scale,
             k_h: pm.k_h,
             mu_eff: pm.mu_eff,
+            dropped: 0,
+            dropped_max_growth_rate: f64::NEG_INFINITY,
+            dropped_projector: None,
         })
+    }
+
+    /// A state-space form from its matrices (tests of the modal truncation).
+    #[cfg(test)]
+    pub(crate) fn from_matrices(
+        a: Mat<f64>,
+        b: Mat<f64>,
+        c: Mat<f64>,
+        d: Mat<f64>,
+        omega_scale: f64,
+    ) -> Self {
+        StateSpace {
+            a,
+            b,
+            c,
+            d,
+            omega_scale,
+            k_h: 1.0,
+            mu_eff: 0.0,
+            dropped: 0,
+            dropped_max_growth_rate: f64::NEG_INFINITY,
+            dropped_projector: None,
+        }
+    }
+
+    /// Removes the eigenvalues with $|\lambda| > 2\pi f_{cut}$ from the dynamics and keeps their
+    /// part of the response quasi-statically (see [`super::truncate`]). Eigenvalues in the band
+    /// are unchanged; the static gain from the inputs to the outputs is preserved.
+    pub fn truncate_above(&mut self, f_cut_hz: f64) -> Result<(), ReducedError> {
+        let dropped = truncate::dropped_above(self, f_cut_hz)?;
+        if dropped.count == 0 {
+            return Ok(());
+        }
+        let pb = dense::mul(dropped.projector.as_ref(), self.b.as_ref());
+        let gb = dense::mul(dropped.pseudo_inverse.as_ref(), self.b.as_ref());
+        let cgb = dense::mul(self.c.as_ref(), gb.as_ref());
+        dense::axpy(&mut self.a, -1.0, &dropped.a_part);
+        dense::axpy(&mut self.b, -1.0, &pb);
+        dense::axpy(&mut self.d, -1.0, &cgb);
+        self.dropped = dropped.count;
+        self.dropped_max_growth_rate = dropped.max_growth_rate;
+        self.dropped_projector = Some(dropped.projector);
+        Ok(())
     }
 
     /// The exact zero-order-hold discretization over a step `h` (s).
@@ -107,7 +159,12 @@ impl StateSpace {
         });
         let e = expm::expm(aug.as_ref())
             .ok_or_else(|| ReducedError::Eigen(format!("matrix exponential failed for h = {h}")))?;
-        let phi = Mat::from_fn(ns, ns, |i, j| e[(i, j)] * t(j) / t(i));
+        let mut phi = Mat::from_fn(ns, ns, |i, j| e[(i, j)] * t(j) / t(i));
+        if let Some(p) = &self.dropped_projector {
+            // exp(hA) is the identity on the removed subspace (A P_D = 0 there): map it to zero,
+            // so that a state component in it (the initial disturbance) does not linger.
+            dense::axpy(&mut phi, -1.0, p);
+        }
         let gamma = Mat::from_fn(ns, nc, |i, j| e[(i, ns + j)] * beta / t(i));
         Ok(Discretization { h, phi, gamma })
     }
@@ -178,8 +235,9 @@ impl Simulator {
     ) -> Result<&ReducedSpectrum, ReducedError> {
         if self.point.as_ref() != Some(point) || self.spectrum.is_none() {
             let (ss, spectrum) = isolated(|| -> Result<_, ReducedError> {
-                let ss = StateSpace::new(model, point)?;
+                let mut ss = StateSpace::new(model, point)?;
                 let spectrum = spectrum_of(&ss, model.size(), model.band_hz)?;
+                ss.truncate_above(model.nominal.basis_hz)?;
                 Ok((ss, spectrum))
             })?;
             self.point = Some(point.clone());

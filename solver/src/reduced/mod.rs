@@ -27,6 +27,7 @@ mod project;
 pub mod select;
 pub mod sensitivity;
 mod spectrum;
+mod truncate;
 
 pub use dynamics::{Discretization, Simulator, StateSpace};
 pub use file::{FILE_MAGIC, FORMAT_VERSION};
