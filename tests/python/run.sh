@@ -19,6 +19,19 @@ out="$root/target/fmu-python"
 "$target/release/examples/synthetic_fmus" "$out"
 export WHEELRAIL_FMU2="$out/WheelRail-fmi2.fmu" WHEELRAIL_FMU3="$out/WheelRail-fmi3.fmu"
 export WHEELRAIL_BIN="$target/release/wheelrail"
+# FMUs of the finite-element model: the short track, sliding across the rail (unstable at μ = 0.8),
+# with the reduced model's own sweep and the full analysis at μ = 0.8 as references.
+real="$out/short_track"
+mkdir -p "$real"
+track=(--model "$root/examples/short_track.toml" --set sliding_angle_deg=90)
+"$WHEELRAIL_BIN" reduce "${track[@]}" --out "$real/reduced.wrm"
+"$WHEELRAIL_BIN" fmu --fmi 2 --reduced "$real/reduced.wrm" --out "$real/WheelRail-fmi2.fmu"
+"$WHEELRAIL_BIN" fmu --fmi 3 --reduced "$real/reduced.wrm" --out "$real/WheelRail-fmi3.fmu"
+"$WHEELRAIL_BIN" sweep --reduced "$real/reduced.wrm" --param mu --from 0.4 --to 0.8 --steps 2 \
+    --csv "$real/sweep.csv"
+"$WHEELRAIL_BIN" analyze "${track[@]}" --set mu=0.8 --json "$real/analysis.json" >/dev/null
+export WHEELRAIL_REAL_FMU2="$real/WheelRail-fmi2.fmu" WHEELRAIL_REAL_FMU3="$real/WheelRail-fmi3.fmu"
+export WHEELRAIL_REAL_SWEEP="$real/sweep.csv" WHEELRAIL_REAL_ANALYSIS="$real/analysis.json"
 for f in "$WHEELRAIL_FMU2" "$WHEELRAIL_FMU3"; do
     "$venv/bin/fmpy" validate "$f"
 done

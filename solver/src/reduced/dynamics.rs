@@ -212,6 +212,9 @@ impl Discretization {
     }
 }
 
+/// Relative difference below which two step sizes share one discretization.
+const SAME_STEP: f64 = 1e-9;
+
 /// Advances the reduced dynamics step by step, caching the state-space form and spectrum per
 /// parameter point and the discretization per (point, h).
 #[derive(Clone, Debug, Default)]
@@ -265,7 +268,14 @@ impl Simulator {
         h: f64,
     ) -> Result<Vec<f64>, ReducedError> {
         self.prepare(model, point)?;
-        let fresh = self.discrete.as_ref().is_some_and(|d| d.h == h);
+        // Importers compute the step as the difference of two communication points, so a
+        // nominally constant step jitters by rounding (fmpy: ~1e-16 s): a step within
+        // `SAME_STEP` (relative) of the cached one reuses its discretization (the error,
+        // of order SAME_STEP·h·|λ|, is far below the model's accuracy).
+        let fresh = self
+            .discrete
+            .as_ref()
+            .is_some_and(|d| (d.h - h).abs() <= SAME_STEP * h.abs());
         if !fresh {
             let ss = self
                 .state_space
