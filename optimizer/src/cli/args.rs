@@ -53,6 +53,9 @@ pub struct OptimizeArgs {
     /// Skip the confirmation of the optimum with the full model.
     #[arg(long)]
     pub no_full_check: bool,
+    /// Objective against iteration (.svg or .png).
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -144,6 +147,9 @@ pub struct SweepArgs {
     /// Plot (.svg or .png).
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
+    /// Root locus of the least damped tracked modes (.svg or .png; one-parameter sweeps).
+    #[arg(long, value_name = "FILE")]
+    pub root_locus: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]

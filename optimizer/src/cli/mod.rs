@@ -9,6 +9,7 @@ mod model_cmd;
 mod modes_cmd;
 mod optimize_cmd;
 mod output;
+mod plot_locus;
 mod plots;
 mod reduced_source;
 mod study_cmd;

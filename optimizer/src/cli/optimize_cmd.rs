@@ -85,5 +85,14 @@ pub fn run(args: OptimizeArgs) -> CliResult {
     if let Some(path) = &args.json {
         write_json(path, &result)?;
     }
+    if let Some(path) = &args.plot {
+        super::plot_locus::history_chart(path, &result.history, &objective_axis(&result))
+            .map_err(CliError::Failure)?;
+    }
     Ok(())
+}
+
+/// Axis label of the objective of `r`.
+pub fn objective_axis(r: &wheelrail::optimize::OptimizationResult) -> String {
+    format!("worst-case objective ({:?})", r.objective_kind)
 }

@@ -5,13 +5,13 @@ use plotters::prelude::*;
 use std::path::Path;
 use wheelrail::sweep::{StabilityMap, Sweep};
 
-type PlotResult = Result<(), String>;
+pub(super) type PlotResult = Result<(), String>;
 
-fn err(e: impl std::fmt::Display) -> String {
+pub(super) fn err(e: impl std::fmt::Display) -> String {
     format!("plot: {e}")
 }
 
-fn with_backend(
+pub(super) fn with_backend(
     path: &Path,
     draw: impl Fn(DrawingArea<SVGBackend, plotters::coord::Shift>) -> PlotResult,
     draw_png: impl Fn(DrawingArea<BitMapBackend, plotters::coord::Shift>) -> PlotResult,

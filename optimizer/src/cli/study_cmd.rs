@@ -125,6 +125,8 @@ fn run_figure(model: &ReducedStability, fig: &Figure, out: &Path) -> Result<Swee
     std::fs::write(out.join(format!("{}.csv", fig.file)), s.to_csv()).map_err(CliError::failure)?;
     super::plots::sweep_chart(&out.join(format!("{}.svg", fig.file)), &s, fig.log)
         .map_err(CliError::Failure)?;
+    super::plot_locus::root_locus_chart(&out.join(format!("{}_locus.svg", fig.file)), &s)
+        .map_err(CliError::Failure)?;
     Ok(s)
 }
 
@@ -215,9 +217,10 @@ pub fn run(args: StudyArgs) -> CliResult {
         let s = run_figure(&stability, fig, out)?;
         let _ = writeln!(
             figures,
-            "### {}\n\n![{}]({}.svg)\n\n{}\n",
+            "### {}\n\n![{}]({}.svg)\n\n![root locus]({}_locus.svg)\n\n{}\n",
             fig.title,
             fig.title,
+            fig.file,
             fig.file,
             figure_summary(&s)
         );
@@ -226,6 +229,12 @@ pub fn run(args: StudyArgs) -> CliResult {
     let problem = Problem::default_fastener();
     let result = optimize(&model, reduced.clone(), &problem, false)?;
     write_json(&out.join("optimization.json"), &result)?;
+    super::plot_locus::history_chart(
+        &out.join("optimization_history.svg"),
+        &result.history,
+        &super::optimize_cmd::objective_axis(&result),
+    )
+    .map_err(CliError::Failure)?;
     print_result(&result);
     for (v, name) in [
         (FmiVersion::V2, "WheelRail-fmi2.fmu"),
@@ -250,7 +259,7 @@ pub fn run(args: StudyArgs) -> CliResult {
         report,
         "## Friction threshold\n\n{threshold_text}\n\n## The paper's parameter studies\n\n{figures}"
     );
-    let _ = writeln!(report, "## Optimization\n\nobjective ({:?}) {:.4e} → {:.4e} in {} evaluations; optimum: {:?}\n\n## FMUs\n\n`WheelRail-fmi2.fmu`, `WheelRail-fmi3.fmu`\n", result.objective_kind, result.initial.objective, result.optimum.objective, result.evaluations, result.optimum.parameters);
+    let _ = writeln!(report, "## Optimization\n\nobjective ({:?}) {:.4e} → {:.4e} in {} evaluations; optimum: {:?}\n\n![optimization history](optimization_history.svg)\n\n## FMUs\n\n`WheelRail-fmi2.fmu`, `WheelRail-fmi3.fmu`\n", result.objective_kind, result.initial.objective, result.optimum.objective, result.evaluations, result.optimum.parameters);
     let _ = writeln!(report, "## Timings (s)\n\n{:?}\n", r.timings_s);
     std::fs::write(out.join("report.md"), report).map_err(CliError::failure)?;
     println!(

@@ -108,12 +108,20 @@ pub fn sweep_cmd(args: SweepArgs) -> CliResult {
         if let Some(plot) = &args.plot {
             super::plots::stability_chart(plot, &map).map_err(CliError::Failure)?;
         }
+        if args.root_locus.is_some() {
+            return Err(CliError::Input(
+                "--root-locus: only for a one-parameter sweep (drop --param2)".into(),
+            ));
+        }
         return Ok(());
     }
     let s = sweep(model.as_ref(), &base, &axis, &opts).map_err(CliError::failure)?;
     write_text(args.csv.as_deref(), &s.to_csv())?;
     if let Some(plot) = &args.plot {
         super::plots::sweep_chart(plot, &s, args.log).map_err(CliError::Failure)?;
+    }
+    if let Some(plot) = &args.root_locus {
+        super::plot_locus::root_locus_chart(plot, &s).map_err(CliError::Failure)?;
     }
     Ok(())
 }
