@@ -70,7 +70,7 @@ fn root_locus_has_one_curve_and_one_end_dot_per_drawn_mode() {
         "one end dot per drawn mode"
     );
     // Curves: one polyline per mode plus the Re λ = 0 line and the legend samples.
-    assert!(text.matches("<polyline").count() >= drawn + 1);
+    assert!(text.matches("<polyline").count() > drawn);
 }
 
 #[test]
