@@ -37,9 +37,10 @@ fn analyze(dir: &std::path::Path, mu: f64) -> serde_json::Value {
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // With `--json -` stdout carries the JSON alone (the table goes to stderr).
     let text = String::from_utf8_lossy(&out.stdout);
-    let start = text.find("\n{").map(|i| i + 1).unwrap_or(0);
-    serde_json::from_str(&text[start..]).unwrap()
+    assert!(String::from_utf8_lossy(&out.stderr).contains("f [Hz]"));
+    serde_json::from_str(&text).expect("stdout is one JSON document")
 }
 
 #[test]

@@ -37,6 +37,7 @@ pub fn apply_band(model: &mut Model, band: Option<&str>) -> Result<(), CliError>
 }
 
 pub fn run(args: AnalyzeArgs) -> CliResult {
+    super::output::reserve_stdout_for(args.json.as_deref());
     let mut model = load_model(&args.source)?;
     apply_band(&mut model, args.band.as_deref())?;
     let sensitivities = if args.sensitivities {
@@ -80,8 +81,8 @@ fn write_complex_shapes(dir: &std::path::Path, a: &ModelAnalysis) -> CliResult {
         shapes.push((mode.frequency_hz, phi.iter().copied().collect::<Vec<_>>()));
     }
     let files = write_mode_shapes(dir, "mode", &a.system.mesh, &shapes).map_err(CliError::failure)?;
-    println!(
-        "wrote {} complex mode shapes and modes.pvd to {}",
+    say!(
+        "wrote {} complex mode shapes and mode.pvd to {}",
         files.len(),
         dir.display()
     );
@@ -90,12 +91,18 @@ fn write_complex_shapes(dir: &std::path::Path, a: &ModelAnalysis) -> CliResult {
 
 /// Prints the modes in the band and a summary.
 pub fn print_table(r: &AnalysisReport) {
-    println!(
+    say!(
         "{:>10} {:>13} {:>13} {:>11} {:>8}  {:<24} {:>9}",
-        "f [Hz]", "Re λ [1/s]", "Im λ [rad/s]", "ζ", "unstable", "label", "residual"
+        "f [Hz]",
+        "Re λ [1/s]",
+        "Im λ [rad/s]",
+        "ζ",
+        "unstable",
+        "label",
+        "residual"
     );
     for m in &r.modes {
-        println!(
+        say!(
             "{:>10.2} {:>13.4e} {:>13.4e} {:>11.3e} {:>8}  {:<24} {:>9.2e}",
             m.frequency_hz,
             m.real,
@@ -106,11 +113,11 @@ pub fn print_table(r: &AnalysisReport) {
             m.residual
         );
     }
-    println!(
+    say!(
         "\n{} DOF; basis: {} real modes (Sturm count {}, max residual {:.1e}) + {} static vectors; band {}–{} Hz",
         r.dofs, r.basis.real_modes, r.basis.sturm_count, r.basis.max_real_residual, r.basis.static_vectors, r.band_hz[0], r.band_hz[1]
     );
-    println!(
+    say!(
         "{} modes in the band, {} unstable; minimum effective damping ratio {:.4e}",
         r.modes.len(),
         r.unstable_count,

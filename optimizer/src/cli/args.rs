@@ -168,7 +168,7 @@ pub struct AnalyzeArgs {
     /// Add dλ/dp of every mode for the track parameters, mu and wheel_load.
     #[arg(long)]
     pub sensitivities: bool,
-    /// Write the complex mode shapes in the band as ParaView files (mode_NNN.vtu, modes.pvd) to DIR.
+    /// Write the complex mode shapes in the band as ParaView files (mode_NNN.vtu, mode.pvd) to DIR.
     #[arg(long, value_name = "DIR", conflicts_with = "matrices")]
     pub vtu: Option<PathBuf>,
 }
@@ -187,7 +187,7 @@ pub struct ModesArgs {
     pub fmax: Option<f64>,
     #[arg(long, value_name = "FILE|-")]
     pub json: Option<PathBuf>,
-    /// Write the mode shapes as ParaView files (mode_NNN.vtu, modes.pvd) to DIR.
+    /// Write the mode shapes as ParaView files (mode_NNN.vtu, mode.pvd) to DIR.
     #[arg(long, value_name = "DIR", conflicts_with = "matrices")]
     pub vtu: Option<PathBuf>,
 }

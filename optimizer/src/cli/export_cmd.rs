@@ -43,7 +43,7 @@ pub fn run(args: ExportArgs) -> CliResult {
         }
         std::fs::write(path, deck)
             .map_err(|e| CliError::Failure(format!("cannot write {}: {e}", path.display())))?;
-        println!(
+        say!(
             "wrote the input deck of {} DOF ({} modes requested) to {}",
             system.dofs(),
             args.inp_modes,
@@ -71,7 +71,7 @@ fn write_matrices(dir: &Path, system: &System, p: &Parameters, progress: &dyn Fn
         progress(&format!("writing {}", dir.join(name).display()));
         write_mtx(&dir.join(name), a, sym).map_err(CliError::failure)?;
     }
-    println!(
+    say!(
         "wrote M, K, C and Kf (per unit mu) of {} DOF to {}",
         system.dofs(),
         dir.display()

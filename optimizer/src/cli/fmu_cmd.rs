@@ -53,7 +53,7 @@ pub fn run(args: FmuArgs) -> CliResult {
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("out/WheelRail-fmi{}.fmu", args.fmi)));
     package(version, args.source.model.as_deref(), &reduced, &out)?;
-    println!(
+    say!(
         "{}: FMI {} Co-Simulation FMU, reduced model {}",
         out.display(),
         args.fmi,

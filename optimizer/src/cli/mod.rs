@@ -8,7 +8,7 @@ mod fmu_cmd;
 mod model_cmd;
 mod modes_cmd;
 mod optimize_cmd;
-mod output;
+pub(crate) mod output;
 mod plot_locus;
 mod plots;
 mod reduced_source;

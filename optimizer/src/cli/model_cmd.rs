@@ -35,11 +35,13 @@ pub fn load_model(source: &ModelSource) -> Result<Model, CliError> {
 
 pub fn run(args: ModelArgs) -> CliResult {
     if args.print_default {
-        print!("{}", default_model_file());
+        use std::io::Write;
+        // A closed pipe (`| head`) ends the output quietly.
+        let _ = std::io::stdout().write_all(default_model_file().as_bytes());
         return Ok(());
     }
     let model = load_model(&args.source)?;
     let json = serde_json::to_string_pretty(&model.params).map_err(CliError::failure)?;
-    println!("{json}");
+    say!("{json}");
     Ok(())
 }

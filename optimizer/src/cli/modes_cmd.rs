@@ -19,6 +19,7 @@ struct ModesJson {
 }
 
 pub fn run(args: ModesArgs) -> CliResult {
+    super::output::reserve_stdout_for(args.json.as_deref());
     let model = load_model(&args.source)?;
     if args.count.is_none() && args.fmax.is_none() {
         return Err(CliError::Input("give --count N or --fmax HZ".into()));
@@ -55,9 +56,9 @@ pub fn run(args: ModesArgs) -> CliResult {
     let modes = real_modes(&k, &m, &opts).map_err(CliError::failure)?;
     let freqs = modes.frequencies_hz();
     for (i, (f, r)) in freqs.iter().zip(&modes.residuals).enumerate() {
-        println!("{:>5} {:>12.4} Hz  residual {:.1e}", i + 1, f, r);
+        say!("{:>5} {:>12.4} Hz  residual {:.1e}", i + 1, f, r);
     }
-    println!(
+    say!(
         "{} modes; Sturm count {} ({} DOF)",
         freqs.len(),
         modes.sturm_count,
@@ -70,8 +71,8 @@ pub fn run(args: ModesArgs) -> CliResult {
             .map(|(j, &f)| (f, modes.vectors.col(j).iter().copied().collect()))
             .collect();
         let files = write_mode_shapes(dir, "mode", mesh, &shapes).map_err(CliError::failure)?;
-        println!(
-            "wrote {} mode shapes and modes.pvd to {}",
+        say!(
+            "wrote {} mode shapes and mode.pvd to {}",
             files.len(),
             dir.display()
         );

@@ -56,28 +56,37 @@ pub fn optimize(
 }
 
 pub fn print_result(r: &OptimizationResult) {
-    println!("{:<12} {:>14} {:>14}", "parameter", "initial", "optimum");
+    say!("{:<12} {:>14} {:>14}", "parameter", "initial", "optimum");
     for (name, v) in &r.optimum.parameters {
         let v0 = r.initial.parameters.get(name).copied().unwrap_or(f64::NAN);
-        println!("{name:<12} {v0:>14.4e} {v:>14.4e}");
+        say!("{name:<12} {v0:>14.4e} {v:>14.4e}");
     }
-    println!(
+    say!(
         "{:<12} {:>14.6e} {:>14.6e}",
-        "objective", r.initial.objective, r.optimum.objective
+        "objective",
+        r.initial.objective,
+        r.optimum.objective
     );
     if let Some(c) = &r.full_model_check {
-        println!(
+        say!(
             "{:<12} {:>14} {:>14.6e}  (full model; difference {:.2e})",
-            "", "", c.objective, c.difference
+            "",
+            "",
+            c.objective,
+            c.difference
         );
     }
-    println!(
+    say!(
         "{} iterations, {} evaluations, converged: {} ({})",
-        r.iterations, r.evaluations, r.converged, r.stop_reason
+        r.iterations,
+        r.evaluations,
+        r.converged,
+        r.stop_reason
     );
 }
 
 pub fn run(args: OptimizeArgs) -> CliResult {
+    super::output::reserve_stdout_for(args.json.as_deref());
     let problem = load_problem(args.problem.as_deref())?;
     let (model, reduced) = obtain_reduced(&args.source, args.reduced.as_deref())?;
     let result = optimize(&model, reduced, &problem, !args.no_full_check)?;

@@ -16,6 +16,9 @@ pub(super) fn with_backend(
     draw: impl Fn(DrawingArea<SVGBackend, plotters::coord::Shift>) -> PlotResult,
     draw_png: impl Fn(DrawingArea<BitMapBackend, plotters::coord::Shift>) -> PlotResult,
 ) -> PlotResult {
+    if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| format!("plot: cannot create {}: {e}", dir.display()))?;
+    }
     match path.extension().and_then(|e| e.to_str()) {
         Some("svg") => draw(SVGBackend::new(path, (900, 600)).into_drawing_area()),
         Some("png") => draw_png(BitMapBackend::new(path, (900, 600)).into_drawing_area()),
@@ -34,18 +37,25 @@ fn draw_sweep<DB: DrawingBackend>(
         xs.iter().cloned().fold(f64::INFINITY, f64::min),
         xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
     );
-    let zetas: Vec<f64> = s
-        .rows
+    let drawn = drawn_tracks(s);
+    let zetas: Vec<f64> = drawn
         .iter()
-        .flat_map(|r| r.modes.iter().flatten().map(|m| m.0))
+        .flat_map(|&k| {
+            s.rows
+                .iter()
+                .filter_map(move |r| r.modes.get(k).copied().flatten())
+        })
+        .map(|m| m.0)
         .filter(|z| z.is_finite())
         .collect();
     let lo = zetas.iter().cloned().fold(0.0, f64::min);
-    let hi = zetas
-        .iter()
-        .cloned()
-        .fold(0.0, f64::max)
-        .min(lo.abs() * 4.0 + 1e-3);
+    let top = zetas.iter().cloned().fold(0.0, f64::max);
+    // Unstable tracks: ζ from the lowest to a little above zero; stable ones: their whole range.
+    let hi = if lo < 0.0 {
+        top.min(lo.abs() * 4.0 + 1e-3)
+    } else {
+        1.05 * top + 1e-12
+    };
     let tx = |x: f64| if log { x.log10() } else { x };
     let mut chart = ChartBuilder::on(&area)
         .caption(
@@ -81,7 +91,7 @@ fn draw_sweep<DB: DrawingBackend>(
             .filter_map(|r| r.modes.get(k).copied().flatten().map(|m| (tx(r.value), m.0)))
             .filter(|p| p.1 <= hi)
             .collect();
-        if pts.iter().all(|p| p.1 > 0.0) {
+        if !drawn.contains(&k) {
             continue;
         }
         let colour = Palette99::pick(k).to_rgba();
@@ -100,7 +110,34 @@ fn draw_sweep<DB: DrawingBackend>(
     area.present().map_err(err)
 }
 
-/// ζ of every tracked mode that is unstable somewhere in the sweep, against the parameter.
+/// Tracks that become unstable somewhere in the sweep; if none does, the `STABLE_TRACKS` least
+/// damped ones (so that a stable sweep still shows how close it comes).
+fn drawn_tracks(s: &Sweep) -> Vec<usize> {
+    let min_zeta = |k: usize| {
+        s.rows
+            .iter()
+            .filter_map(|r| r.modes.get(k).copied().flatten().map(|m| m.0))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let unstable: Vec<usize> = (0..s.track_labels.len())
+        .filter(|&k| min_zeta(k) <= 0.0)
+        .collect();
+    if !unstable.is_empty() {
+        return unstable;
+    }
+    let mut ranked: Vec<(f64, usize)> = (0..s.track_labels.len())
+        .map(|k| (min_zeta(k), k))
+        .filter(|(z, _)| z.is_finite())
+        .collect();
+    ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
+    ranked.into_iter().take(STABLE_TRACKS).map(|(_, k)| k).collect()
+}
+
+/// Tracks drawn when the whole sweep is stable.
+const STABLE_TRACKS: usize = 8;
+
+/// ζ of every tracked mode that is unstable somewhere in the sweep (or of the least damped ones
+/// when none is), against the parameter.
 pub fn sweep_chart(path: &Path, s: &Sweep, log: bool) -> PlotResult {
     with_backend(path, |a| draw_sweep(a, s, log), |a| draw_sweep(a, s, log))
 }

@@ -262,10 +262,10 @@ pub fn run(args: StudyArgs) -> CliResult {
     let _ = writeln!(report, "## Optimization\n\nobjective ({:?}) {:.4e} → {:.4e} in {} evaluations; optimum: {:?}\n\n![optimization history](optimization_history.svg)\n\n## FMUs\n\n`WheelRail-fmi2.fmu`, `WheelRail-fmi3.fmu`\n", result.objective_kind, result.initial.objective, result.optimum.objective, result.evaluations, result.optimum.parameters);
     let _ = writeln!(report, "## Timings (s)\n\n{:?}\n", r.timings_s);
     std::fs::write(out.join("report.md"), report).map_err(CliError::failure)?;
-    println!(
+    say!(
         "\nfriction threshold: {threshold_text}\nreport: {}",
         out.join("report.md").display()
     );
-    println!("reduced-model evaluations: {}", stability.evaluations());
+    say!("reduced-model evaluations: {}", stability.evaluations());
     Ok(())
 }

@@ -14,9 +14,11 @@ use wheelrail_solver::mtx::read_matrices;
 
 pub fn reduce(args: ReduceArgs) -> CliResult {
     let model = load_model(&args.source)?;
+    // The folder first: a missing one must not fail the save after a long analysis.
+    super::output::create_parent(&args.out)?;
     let (analysis, reduced) = build_reduced(&model)?;
     reduced.save(&args.out).map_err(CliError::failure)?;
-    println!(
+    say!(
         "{}: {} ({} of {} basis vectors; full analysis: {} unstable modes, min ζ {:.4e})",
         args.out.display(),
         reduced.basis,
@@ -54,6 +56,7 @@ fn model_for(
 }
 
 pub fn threshold(args: ThresholdArgs) -> CliResult {
+    super::output::reserve_stdout_for(args.json.as_deref());
     let (model, base) = model_for(
         &args.source,
         args.matrices.as_deref(),
@@ -69,7 +72,7 @@ pub fn threshold(args: ThresholdArgs) -> CliResult {
         ..Default::default()
     };
     let t = find_threshold(model.as_ref(), &base, &args.param, from, to, &opts).map_err(CliError::failure)?;
-    println!(
+    say!(
         "{} threshold {:.6e}: mode at {:.2} Hz ({}) becomes unstable; unstable modes {} before, {} after ({} evaluations)",
         t.param, t.threshold, t.frequency_hz, t.label, t.unstable_count.below, t.unstable_count.above, t.evaluations
     );
@@ -128,10 +131,15 @@ pub fn sweep_cmd(args: SweepArgs) -> CliResult {
 
 fn write_text(path: Option<&std::path::Path>, text: &str) -> CliResult {
     match path {
-        Some(p) if p.as_os_str() != "-" => std::fs::write(p, text)
-            .map_err(|e| CliError::Failure(format!("cannot write {}: {e}", p.display()))),
+        Some(p) if p.as_os_str() != "-" => {
+            super::output::create_parent(p)?;
+            std::fs::write(p, text)
+                .map_err(|e| CliError::Failure(format!("cannot write {}: {e}", p.display())))
+        }
         _ => {
-            print!("{text}");
+            use std::io::Write;
+            // A closed pipe (`| head`) ends the output quietly.
+            let _ = std::io::stdout().write_all(text.as_bytes());
             Ok(())
         }
     }
