@@ -197,7 +197,7 @@ impl Fmi2 {
             )
         };
         if c.is_null() {
-            return Err(ImportError::Null("fmi2Instantiate"));
+            return Err(ImportError::null("fmi2Instantiate", &log));
         }
         Ok(Instance {
             fmu: self,
@@ -280,6 +280,12 @@ impl Instance<'_> {
             (self.fmu.f.fmi2SetBoolean)(self.c, vr.as_ptr(), 1, [c_int::from(v)].as_ptr())
         })
     }
+    pub fn set_integer(&self, name: &str, v: i32) -> Result<(), ImportError> {
+        let vr = [self.vr(name, ImportType::Integer)?];
+        check("fmi2SetInteger", unsafe {
+            (self.fmu.f.fmi2SetInteger)(self.c, vr.as_ptr(), 1, [v].as_ptr())
+        })
+    }
     pub fn get_integer(&self, name: &str) -> Result<i32, ImportError> {
         let vr = [self.vr(name, ImportType::Integer)?];
         let mut out = [0];
@@ -333,6 +339,10 @@ impl Instance<'_> {
             .collect()
     }
 }
+
+// SAFETY: FMI lets an instance be called from any thread as long as the calls do not overlap,
+// which `&mut`/`Mutex` ensure for a moved instance; the log is written only during those calls.
+unsafe impl Send for Instance<'_> {}
 
 impl Drop for Instance<'_> {
     fn drop(&mut self) {

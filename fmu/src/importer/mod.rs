@@ -1,9 +1,13 @@
 //! A small FMU importer on `libloading`: unpack an FMU, read its variables from
 //! modelDescription.xml, and drive FMI 2 ([`fmi2::Fmi2`]) or FMI 3 ([`fmi3::Fmi3`]) Co-Simulation
-//! by variable name. Used by the FMU's tests and reusable by the optimizer.
+//! by variable name. Used by the FMU's tests and by the optimizer, which drives any FMU through
+//! [`CoSimulation`] and [`open`].
 
 pub mod fmi2;
 pub mod fmi3;
+mod session;
+
+pub use session::{open, CoSimulation, Session};
 
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -22,8 +26,28 @@ pub enum ImportError {
     Status { function: &'static str, status: i32 },
     #[error("unknown variable `{0}`")]
     UnknownVariable(String),
-    #[error("{0} returned NULL")]
-    Null(&'static str),
+    #[error("{function} returned NULL: {messages}")]
+    Null {
+        function: &'static str,
+        messages: String,
+    },
+    #[error("the FMU does not export {0}")]
+    Missing(&'static str),
+}
+
+impl ImportError {
+    /// Instantiation failed: the messages the FMU logged meanwhile (status, category, message).
+    fn null(function: &'static str, log: &[(i32, String, String)]) -> ImportError {
+        let messages: Vec<&str> = log.iter().map(|(_, _, m)| m.as_str()).collect();
+        ImportError::Null {
+            function,
+            messages: if messages.is_empty() {
+                "the FMU logged no message".into()
+            } else {
+                messages.join("; ")
+            },
+        }
+    }
 }
 
 /// Scalar type of an imported variable.
@@ -41,7 +65,21 @@ pub struct ImportVariable {
     pub name: String,
     pub vr: u32,
     pub ty: ImportType,
+    /// `parameter`, `input`, `output`, … (`local` when the XML gives none).
     pub causality: String,
+    /// `fixed`, `tunable`, `discrete`, `continuous` (`continuous` when the XML gives none).
+    pub variability: String,
+    /// Start value (Booleans 1/0), min and max, where the XML gives them as numbers.
+    pub start: Option<f64>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+}
+
+/// FMI major version of a description.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Version {
+    Fmi2,
+    Fmi3,
 }
 
 /// What the importer needs from modelDescription.xml.
@@ -61,12 +99,35 @@ impl Description {
             .find(|v| v.name == name)
             .ok_or_else(|| ImportError::UnknownVariable(name.into()))
     }
+
+    /// FMI 2 or FMI 3, from `fmiVersion` (any other version is an error).
+    pub fn version(&self) -> Result<Version, ImportError> {
+        match self.fmi_version.split('.').next() {
+            Some("2") => Ok(Version::Fmi2),
+            Some("3") => Ok(Version::Fmi3),
+            _ => Err(ImportError::Description(format!(
+                "fmiVersion = \"{}\" is not supported (2.0 or 3.0)",
+                self.fmi_version
+            ))),
+        }
+    }
 }
 
 #[derive(Deserialize)]
 struct XmlCs {
     #[serde(rename = "@modelIdentifier")]
     model_identifier: String,
+}
+
+/// `start`, `min` and `max` of an FMI 2 type element.
+#[derive(Deserialize, Default)]
+struct XmlAttrs {
+    #[serde(rename = "@start", default)]
+    start: Option<String>,
+    #[serde(rename = "@min", default)]
+    min: Option<String>,
+    #[serde(rename = "@max", default)]
+    max: Option<String>,
 }
 
 #[derive(Deserialize)]
@@ -77,12 +138,33 @@ struct XmlVariable {
     vr: u32,
     #[serde(rename = "@causality", default)]
     causality: Option<String>,
+    #[serde(rename = "@variability", default)]
+    variability: Option<String>,
+    /// FMI 3: `start`, `min`, `max` on the variable itself.
+    #[serde(rename = "@start", default)]
+    start: Option<String>,
+    #[serde(rename = "@min", default)]
+    min: Option<String>,
+    #[serde(rename = "@max", default)]
+    max: Option<String>,
     #[serde(rename = "Real")]
-    real: Option<serde::de::IgnoredAny>,
+    real: Option<XmlAttrs>,
     #[serde(rename = "Integer")]
-    integer: Option<serde::de::IgnoredAny>,
+    integer: Option<XmlAttrs>,
     #[serde(rename = "Boolean")]
-    boolean: Option<serde::de::IgnoredAny>,
+    boolean: Option<XmlAttrs>,
+    /// FMI 3 arrays: such a variable is not a scalar, and the importer does not drive it.
+    #[serde(rename = "Dimension", default)]
+    dimensions: Vec<serde::de::IgnoredAny>,
+}
+
+/// A number of the XML (`true`/`false` as 1/0); `None` for anything else (e.g. an array start).
+fn number(text: Option<&str>) -> Option<f64> {
+    match text?.trim() {
+        "true" => Some(1.0),
+        "false" => Some(0.0),
+        t => t.parse().ok(),
+    }
 }
 
 #[derive(Deserialize)]
@@ -106,7 +188,7 @@ pub fn parse_description(xml: &str) -> Result<Description, ImportError> {
         #[serde(rename = "@instantiationToken")]
         token: Option<String>,
         #[serde(rename = "CoSimulation")]
-        co_simulation: XmlCs,
+        co_simulation: Option<XmlCs>,
         #[serde(rename = "ModelVariables")]
         variables: Vars,
     }
@@ -116,22 +198,27 @@ pub fn parse_description(xml: &str) -> Result<Description, ImportError> {
         items: Vec<XmlAny>,
     }
     let root: Root = quick_xml::de::from_str(xml).map_err(|e| ImportError::Description(e.to_string()))?;
+    let co_simulation = root.co_simulation.ok_or_else(|| {
+        ImportError::Description("no <CoSimulation> element: the FMU does not support Co-Simulation".into())
+    })?;
     let variables = root
         .variables
         .items
         .into_iter()
         .filter_map(|item| {
-            let (v, ty) = match item {
-                XmlAny::ScalarVariable(v) => {
-                    let ty = if v.real.is_some() {
-                        ImportType::Real
-                    } else if v.integer.is_some() {
-                        ImportType::Integer
-                    } else if v.boolean.is_some() {
-                        ImportType::Boolean
+            let (mut v, ty) = match item {
+                XmlAny::ScalarVariable(mut v) => {
+                    // FMI 2: the attributes belong to the type element.
+                    let (ty, a) = if let Some(a) = v.real.take() {
+                        (ImportType::Real, a)
+                    } else if let Some(a) = v.integer.take() {
+                        (ImportType::Integer, a)
+                    } else if let Some(a) = v.boolean.take() {
+                        (ImportType::Boolean, a)
                     } else {
-                        ImportType::Other
+                        (ImportType::Other, XmlAttrs::default())
                     };
+                    (v.start, v.min, v.max) = (a.start, a.min, a.max);
                     (v, ty)
                 }
                 XmlAny::Float64(v) => (v, ImportType::Real),
@@ -139,20 +226,32 @@ pub fn parse_description(xml: &str) -> Result<Description, ImportError> {
                 XmlAny::Boolean(v) => (v, ImportType::Boolean),
                 XmlAny::Other => return None,
             };
+            let ty = if v.dimensions.is_empty() {
+                ty
+            } else {
+                ImportType::Other
+            };
+            let (start, min, max) = (v.start.take(), v.min.take(), v.max.take());
             Some(ImportVariable {
                 name: v.name,
                 vr: v.vr,
                 ty,
                 causality: v.causality.unwrap_or_else(|| "local".into()),
+                variability: v.variability.unwrap_or_else(|| "continuous".into()),
+                start: number(start.as_deref()),
+                min: number(min.as_deref()),
+                max: number(max.as_deref()),
             })
         })
         .collect();
-    Ok(Description {
+    let d = Description {
         fmi_version: root.fmi_version,
-        model_identifier: root.co_simulation.model_identifier,
+        model_identifier: co_simulation.model_identifier,
         token: root.guid.or(root.token).unwrap_or_default(),
         variables,
-    })
+    };
+    d.version()?;
+    Ok(d)
 }
 
 /// Unpacks `fmu` into `dir` and returns its description.
@@ -168,12 +267,12 @@ pub fn unpack(fmu: &Path, dir: &Path) -> Result<Description, ImportError> {
     parse_description(&xml)
 }
 
-/// Path of the library inside an unpacked FMU.
+/// Path of the library inside an unpacked FMU (`binaries/linux64` for FMI 2,
+/// `binaries/x86_64-linux` for FMI 3).
 pub fn library_path(dir: &Path, d: &Description) -> PathBuf {
-    let platform = if d.fmi_version.starts_with('2') {
-        "linux64"
-    } else {
-        "x86_64-linux"
+    let platform = match d.version() {
+        Ok(Version::Fmi2) => "linux64",
+        _ => "x86_64-linux",
     };
     dir.join("binaries")
         .join(platform)
