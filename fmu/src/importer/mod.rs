@@ -263,7 +263,8 @@ pub fn unpack(fmu: &Path, dir: &Path) -> Result<Description, ImportError> {
     let file = std::fs::File::open(fmu).map_err(|e| err(e.to_string()))?;
     let mut zip = zip::ZipArchive::new(file).map_err(|e| err(e.to_string()))?;
     zip.extract(dir).map_err(|e| err(e.to_string()))?;
-    let xml = std::fs::read_to_string(dir.join("modelDescription.xml")).map_err(|e| err(e.to_string()))?;
+    let xml = std::fs::read_to_string(dir.join("modelDescription.xml"))
+        .map_err(|e| err(format!("modelDescription.xml: {e}")))?;
     parse_description(&xml)
 }
 
