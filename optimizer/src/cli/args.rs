@@ -48,6 +48,12 @@ pub struct OptimizeArgs {
     pub problem: Option<PathBuf>,
     #[arg(long, value_name = "FILE")]
     pub reduced: Option<PathBuf>,
+    /// Optimize through this FMU (FMI 2.0 or 3.0 Co-Simulation) as a black box, instead of
+    /// wheelrail's own model: its outputs min_effective_damping_ratio, max_growth_rate,
+    /// dominant_frequency_hz and unstable_count, sensitivities by finite differences.
+    #[arg(long, value_name = "FILE.fmu", conflicts_with_all = ["reduced", "model", "set"])]
+    pub fmu: Option<PathBuf>,
+    /// Write the result as JSON to FILE (`-`: stdout, and the table goes to stderr).
     #[arg(long, value_name = "FILE|-")]
     pub json: Option<PathBuf>,
     /// Skip the confirmation of the optimum with the full model.

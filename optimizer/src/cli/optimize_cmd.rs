@@ -1,13 +1,18 @@
 //! `wheelrail optimize`: minimax design of the fastener on the reduced model, confirmed with a
-//! full analysis.
+//! full analysis; or, with `--fmu`, through any FMU as a black box.
 
 use super::args::OptimizeArgs;
 use super::output::{progress_printer, write_json};
 use super::reduced_source::obtain_reduced;
 use super::{CliError, CliResult};
+use std::path::Path;
 use wheelrail::adapters::ReducedStability;
+use wheelrail::fmu_model::FmuStability;
 use wheelrail::full_model::{rail_deflection_constraint, FullStability};
-use wheelrail::optimize::{check_with_full_model, minimize_sqp, OptimizationResult, Problem, SqpOptions};
+use wheelrail::optimize::{
+    check_with_full_model, minimize_sqp, ModelCheck, OptimizationResult, Problem, SqpOptions,
+};
+use wheelrail::StabilityModel;
 use wheelrail_solver::analysis::deflection::rail_deflection_mm;
 use wheelrail_solver::assembly::build_system;
 use wheelrail_solver::model::Model;
@@ -55,6 +60,84 @@ pub fn optimize(
     Ok(result)
 }
 
+/// Why an FMU's optimum is not confirmed with the full model (the JSON's `full_model_check`).
+pub const FMU_NOT_CHECKED: &str =
+    "the model is an FMU, optimized as a black box: there is no full model of it to confirm the optimum with";
+
+/// The problem for an FMU. The rail-deflection constraint is computed from wheelrail's own
+/// finite-element track, which an FMU does not expose: the built-in problem goes without it, a
+/// problem file that asks for it is refused.
+fn fmu_problem(path: Option<&Path>) -> Result<Problem, CliError> {
+    let mut problem = load_problem(path)?;
+    if problem.limits.rail_deflection_mm.is_some() {
+        match path {
+            None => problem.limits = Default::default(),
+            Some(p) => {
+                return Err(CliError::Input(format!(
+                    "{}: [constraints] rail_deflection_mm needs wheelrail's finite-element track, which an \
+                     FMU does not provide: remove it to optimize through --fmu, or optimize --reduced",
+                    p.display()
+                )))
+            }
+        }
+    }
+    Ok(problem)
+}
+
+/// Every design variable and scenario key is a parameter of the FMU, inside its range.
+fn check_against_fmu(problem: &Problem, model: &FmuStability, source: &str) -> CliResult {
+    problem
+        .check_names(&model.parameter_names())
+        .map_err(|e| CliError::Input(format!("{source}: {e} (the FMU's tunable parameters and inputs)")))?;
+    for d in &problem.design {
+        for v in [d.lower, d.upper] {
+            model
+                .check_value(&d.name, v)
+                .map_err(|e| CliError::Input(format!("{source}: design bounds of `{}`: {e}", d.name)))?;
+        }
+    }
+    for (i, s) in problem.scenarios.iter().enumerate() {
+        for (name, v) in &s.overrides {
+            model
+                .check_value(name, *v)
+                .map_err(|e| CliError::Input(format!("{source}: scenario {}: {e}", i + 1)))?;
+        }
+    }
+    Ok(())
+}
+
+/// Minimizes `problem` through the FMU at `path` (no constraints, no full-model check).
+pub fn optimize_fmu(path: &Path, problem_file: Option<&Path>) -> Result<OptimizationResult, CliError> {
+    let progress = progress_printer();
+    let problem = fmu_problem(problem_file)?;
+    let model = FmuStability::open(path).map_err(|e| {
+        let text = e.to_string();
+        let shown = path.display().to_string();
+        CliError::Input(if text.contains(&shown) {
+            text
+        } else {
+            format!("{shown}: {text}")
+        })
+    })?;
+    let source = problem_file.map_or("the built-in problem".to_string(), |p| p.display().to_string());
+    check_against_fmu(&problem, &model, &source)?;
+    progress(&format!(
+        "FMU {} ({:?}): {} parameters and inputs; sensitivities by central differences",
+        path.display(),
+        model.version(),
+        model.parameter_names().len()
+    ));
+    let mut result =
+        minimize_sqp(&model, &problem, &[], &SqpOptions::default()).map_err(CliError::failure)?;
+    for (i, f) in result.history.iter().enumerate() {
+        progress(&format!("iteration {i:>3}: objective {f:.6e}"));
+    }
+    result.full_model_check = Some(ModelCheck::Skipped {
+        skipped: FMU_NOT_CHECKED.into(),
+    });
+    Ok(result)
+}
+
 pub fn print_result(r: &OptimizationResult) {
     say!("{:<12} {:>14} {:>14}", "parameter", "initial", "optimum");
     for (name, v) in &r.optimum.parameters {
@@ -67,14 +150,16 @@ pub fn print_result(r: &OptimizationResult) {
         r.initial.objective,
         r.optimum.objective
     );
-    if let Some(c) = &r.full_model_check {
-        say!(
+    match &r.full_model_check {
+        Some(ModelCheck::Checked(c)) => say!(
             "{:<12} {:>14} {:>14.6e}  (full model; difference {:.2e})",
             "",
             "",
             c.objective,
             c.difference
-        );
+        ),
+        Some(ModelCheck::Skipped { skipped }) => say!("not confirmed with a full model: {skipped}"),
+        None => {}
     }
     say!(
         "{} iterations, {} evaluations, converged: {} ({})",
@@ -87,9 +172,14 @@ pub fn print_result(r: &OptimizationResult) {
 
 pub fn run(args: OptimizeArgs) -> CliResult {
     super::output::reserve_stdout_for(args.json.as_deref());
-    let problem = load_problem(args.problem.as_deref())?;
-    let (model, reduced) = obtain_reduced(&args.source, args.reduced.as_deref())?;
-    let result = optimize(&model, reduced, &problem, !args.no_full_check)?;
+    let result = match &args.fmu {
+        Some(fmu) => optimize_fmu(fmu, args.problem.as_deref())?,
+        None => {
+            let problem = load_problem(args.problem.as_deref())?;
+            let (model, reduced) = obtain_reduced(&args.source, args.reduced.as_deref())?;
+            optimize(&model, reduced, &problem, !args.no_full_check)?
+        }
+    };
     print_result(&result);
     if let Some(path) = &args.json {
         write_json(path, &result)?;

@@ -18,7 +18,7 @@ pub use direct::{grid_search, minimize_nelder_mead, NelderMeadOptions};
 pub use objective::{evaluate_point, Constraint, LinConstraint, Piece, PointEval};
 pub use problem::{ConstraintLimits, DesignVariable, ObjectiveKind, Problem, Scenario, NOMINAL_FASTENER};
 pub use problem_file::{ProblemError, DEFAULT_PROBLEM_TOML};
-pub use result::{FullModelCheck, OptimizationResult, PointReport, WorstMode};
+pub use result::{FullModelCheck, ModelCheck, OptimizationResult, PointReport, WorstMode};
 pub use sqp::{minimize_sqp, OptimizeError, SqpOptions};
 
 use crate::model::{ModelEvalError, StabilityModel};
@@ -33,10 +33,10 @@ pub fn check_with_full_model(
     let x = result.optimum_values(problem);
     let z = problem.to_unit(&x);
     let p = evaluate_point(full, problem, &[], &z, false, 0.0)?;
-    result.full_model_check = Some(FullModelCheck {
+    result.full_model_check = Some(ModelCheck::Checked(FullModelCheck {
         objective: p.objective,
         scenario_objectives: p.per_scenario.clone(),
         difference: p.objective - result.optimum.objective,
-    });
+    }));
     Ok(())
 }

@@ -68,6 +68,15 @@ pub struct FullModelCheck {
     pub difference: f64,
 }
 
+/// The `full_model_check` of a result: the optimum recomputed with the full model, or why it was
+/// not (`{"skipped": "…"}`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum ModelCheck {
+    Checked(FullModelCheck),
+    Skipped { skipped: String },
+}
+
 /// Result of an optimization (or of a search it is compared with).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct OptimizationResult {
@@ -87,7 +96,8 @@ pub struct OptimizationResult {
     pub stop_reason: String,
     /// Objective at the start and after each accepted step.
     pub history: Vec<f64>,
-    pub full_model_check: Option<FullModelCheck>,
+    /// `null` when not asked for.
+    pub full_model_check: Option<ModelCheck>,
 }
 
 pub(crate) struct ResultBuilder<'a> {
