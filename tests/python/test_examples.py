@@ -228,3 +228,123 @@ def test_braking_with_fmi3_and_a_step_limit(tmp_path):
     assert np.all(sliding[unstable]) and unstable.any()
     assert np.all(c["mu"][unstable] == 0.6)
     assert np.all(c["unstable_count"][sliding & (c["mu"] == 0.05)] == 0)
+
+
+# ---- compare_optimizers.py --------------------------------------------------------------------
+
+BIN = os.environ.get("WHEELRAIL_BIN") or os.path.join(ROOT, "target", "release", "wheelrail")
+METHODS = ["wheelrail", "differential_evolution", "nelder_mead"]
+# The growth rate responds to every fastener variable of the synthetic model (the damping ratio
+# barely does): the optimizers have something to find.
+GROWTH_PROBLEM = """
+[design]
+names = ["K_RL", "C_RL"]
+bounds = [[5.0e6, 2.5e8], [5200.0, 2.6e5]]
+log = true
+initial = [2.5e7, 2.0e4]
+
+[[scenario]]
+mu = 0.2
+sliding = true
+
+[[scenario]]
+mu = 0.3
+sliding = true
+
+[objective]
+kind = "growth_rate"
+"""
+
+
+@pytest.fixture(scope="module")
+def comparisons(tmp_path_factory):
+    """compare_optimizers.py with small settings: FMI 2 on a problem file, FMI 3 on the built-in
+    problem. {version: (report, output directory, problem text or None)}."""
+    if not os.path.exists(BIN):
+        pytest.skip(f"{BIN} not built")
+    out = {}
+    for version in (2, 3):
+        if not FMUS[version] or not os.path.exists(FMUS[version]):
+            continue
+        d = tmp_path_factory.mktemp(f"compare{version}")
+        args = ["--fmu", FMUS[version], "--out", d, "--wheelrail", BIN, "--de-popsize", 5,
+                "--de-maxiter", 4, "--nm-maxfev", 60]
+        problem = None
+        if version == 2:
+            problem = GROWTH_PROBLEM
+            (d / "problem.toml").write_text(problem)
+            args += ["--problem", d / "problem.toml"]
+        r = run_script("compare_optimizers.py", *args, timeout=600)
+        assert f"FMI {version}.0" in r.stdout
+        out[version] = (json.loads((d / "compare_optimizers.json").read_text()), d, problem)
+    return out
+
+
+def fmu_objective(version, problem_text):
+    """The comparison's objective on a fresh FMU instance (the script's own definition)."""
+    sys.path.insert(0, EXAMPLES)
+    import compare_optimizers as co
+    from wheelrail_fmpy import WheelRailFMU
+
+    problem = co.Problem(problem_text or co.DEFAULT_PROBLEM)
+    fmu_ = WheelRailFMU(FMUS[version], instance_name="check")
+    return fmu_, problem, co.Objective(fmu_, problem)
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_compare_table_has_every_method_in_json_and_csv(comparisons, version):
+    fmu(version)
+    report, d, _ = comparisons[version]
+    rows = {r["method"]: r for r in report["methods"]}
+    assert list(rows) == METHODS
+    names = report["problem"]["names"]
+    with open(d / "compare_optimizers.csv", newline="") as f:
+        table = list(csv.DictReader(f))
+    assert [t["method"] for t in table] == METHODS
+    for t in table:
+        r = rows[t["method"]]
+        assert int(t["evaluations"]) == r["evaluations"]
+        assert float(t["best_objective"]) == r["best_objective"]
+        for name in names:
+            assert float(t[name]) == r["parameters"][name]
+            lo, hi = report["problem"]["bounds"][names.index(name)]
+            assert lo <= r["parameters"][name] <= hi
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_every_method_is_no_worse_than_the_start_and_reports_what_the_fmu_gives(comparisons, version):
+    fmu(version)
+    report, _, problem_text = comparisons[version]
+    fmu_, problem, objective = fmu_objective(version, problem_text)
+    with fmu_:
+        f0 = objective.at_x(problem.initial)
+        assert f0 == pytest.approx(report["initial_objective"], rel=1e-12)
+        for r in report["methods"]:
+            # wheelrail starts from the initial point after the round trip through the unit
+            # variables, a last-bit difference in the design values.
+            assert r["best_objective"] <= f0 + 1e-12 * abs(f0), r["method"]
+            x = [r["parameters"][name] for name in problem.names]
+            assert objective.at_x(x) == pytest.approx(r["best_objective"], rel=1e-12), r["method"]
+            history = r["history"]
+            assert all(b <= a for a, b in zip(history, history[1:])), r["method"]
+            assert history[-1] == pytest.approx(r["best_objective"], rel=1e-12)
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_wheelrail_needs_fewer_fmu_runs_than_differential_evolution(comparisons, version):
+    fmu(version)
+    report, _, _ = comparisons[version]
+    rows = {r["method"]: r for r in report["methods"]}
+    scenarios = len(report["problem"]["scenarios"])
+    de = rows["differential_evolution"]
+    assert de["evaluations"] == de["details"]["objective_calls"] * scenarios
+    assert 0 < rows["wheelrail"]["evaluations"] < de["evaluations"]
+
+
+def test_comparison_on_the_growth_problem_improves_on_the_start(comparisons):
+    if 2 not in comparisons:
+        pytest.skip("needs the FMI 2 FMU")
+    report, _, _ = comparisons[2]
+    f0 = report["initial_objective"]
+    for r in report["methods"]:
+        assert r["best_objective"] < f0, r["method"]
