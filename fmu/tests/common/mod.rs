@@ -27,19 +27,29 @@ pub fn temp_dir(tag: &str) -> PathBuf {
     d
 }
 
-/// Builds the FMU of `version` and returns its path.
+/// Builds the FMU of `version` (once per test process: packing the debug library takes seconds)
+/// and returns its path; callers only read it.
 pub fn build(version: FmiVersion) -> PathBuf {
-    let dir = temp_dir("build");
-    let out = dir.join("WheelRail.fmu");
-    build_fmu(
-        version,
-        None,
-        &wheelrail_fmu::synthetic::reduced_model(),
-        &library(),
-        &out,
-    )
-    .expect("build_fmu");
-    out
+    static V2: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    static V3: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    let cell = match version {
+        FmiVersion::V2 => &V2,
+        FmiVersion::V3 => &V3,
+    };
+    cell.get_or_init(|| {
+        let dir = temp_dir("build");
+        let out = dir.join("WheelRail.fmu");
+        build_fmu(
+            version,
+            None,
+            &wheelrail_fmu::synthetic::reduced_model(),
+            &library(),
+            &out,
+        )
+        .expect("build_fmu");
+        out
+    })
+    .clone()
 }
 
 /// Builds and unpacks the FMU of `version`.
