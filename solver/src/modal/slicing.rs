@@ -373,18 +373,27 @@ fn midpoint(a: f64, b: f64) -> f64 {
 }
 
 fn push_halves(work: &mut VecDeque<Slice>, s: Slice, mid: f64, nm: usize) {
-    work.push_front(Slice {
-        a: mid,
-        na: nm,
-        b: s.b,
-        nb: s.nb,
-    });
-    work.push_front(Slice {
-        a: s.a,
-        na: s.na,
-        b: mid,
-        nb: nm,
-    });
+    let (lower, upper) = halves(&s, mid, nm);
+    work.push_front(upper);
+    work.push_front(lower);
+}
+
+/// `s` cut at `x` (with `nx` eigenvalues below it): (lower, upper).
+fn halves(s: &Slice, x: f64, nx: usize) -> (Slice, Slice) {
+    (
+        Slice {
+            a: s.a,
+            na: s.na,
+            b: x,
+            nb: nx,
+        },
+        Slice {
+            a: x,
+            na: nx,
+            b: s.b,
+            nb: s.nb,
+        },
+    )
 }
 
 /// Largest ratio $b / \max(|a|, \omega_f^2)$ of a slice's ends (ω², so a factor 3 in frequency).
@@ -409,18 +418,9 @@ fn initial_slices(cx: &mut Ctx<'_, '_>, s: Slice) -> Result<VecDeque<Slice>, Mod
             // slowly: cut it at the geometric mean first, whatever its count.
             let (x, nx) = cx.inertia((s.a.abs().max(cx.floor) * s.b).sqrt())?;
             if x > s.a && x < s.b {
-                todo.push(Slice {
-                    a: x,
-                    na: nx,
-                    b: s.b,
-                    nb: s.nb,
-                });
-                todo.push(Slice {
-                    a: s.a,
-                    na: s.na,
-                    b: x,
-                    nb: nx,
-                });
+                let (lower, upper) = halves(&s, x, nx);
+                todo.push(upper);
+                todo.push(lower);
                 continue;
             }
         }
@@ -465,18 +465,9 @@ fn initial_slices(cx: &mut Ctx<'_, '_>, s: Slice) -> Result<VecDeque<Slice>, Mod
             }
             (x, nx) = (m, nm);
         }
-        todo.push(Slice {
-            a: x,
-            na: nx,
-            b: s.b,
-            nb: s.nb,
-        });
-        todo.push(Slice {
-            a: s.a,
-            na: s.na,
-            b: x,
-            nb: nx,
-        });
+        let (lower, upper) = halves(&s, x, nx);
+        todo.push(upper);
+        todo.push(lower);
     }
     out.sort_by(|x, y| x.a.total_cmp(&y.a));
     Ok(out.into())
