@@ -38,3 +38,30 @@ def test_modes_read_back_with_meshio(vtu_dir):
     sets = ET.parse(os.path.join(vtu_dir, "mode.pvd")).getroot().iter("DataSet")
     steps = [float(s.get("timestep")) for s in sets]
     assert len(steps) == 3 and steps == sorted(steps)
+
+
+def test_complex_modes_read_back_with_meshio(tmp_path):
+    """`wheelrail analyze --vtu`: one file per complex mode in the band with the real and imaginary
+    parts of φ as point fields, not both zero, and the .pvd steps at the mode frequencies."""
+    if not os.path.exists(BIN):
+        pytest.skip(f"{BIN} not built")
+    out = tmp_path / "complex"
+    report = tmp_path / "analysis.json"
+    subprocess.run(
+        [BIN, "analyze", "--vtu", str(out), "--json", str(report),
+         "--set", "band_hi_hz=400", "--set", "basis_hz=800", "--set", "bogie_spacing=2.6",
+         "--set", "wheelbase=1.2", "--set", "rail_length=6", "--set", "mesh_refinement=0.25"],
+        check=True, stdout=subprocess.DEVNULL)
+    import json
+    modes = json.loads(report.read_text())["modes"]
+    files = sorted(f for f in os.listdir(out) if f.endswith(".vtu"))
+    assert len(files) == len(modes) > 0
+    m = meshio.read(os.path.join(out, files[0]))
+    re, im = m.point_data["displacement_real"], m.point_data["displacement_imag"]
+    assert re.shape == im.shape == (len(m.points), 3)
+    assert abs(re).max() + abs(im).max() > 0
+    sets = ET.parse(os.path.join(out, "mode.pvd")).getroot().iter("DataSet")
+    steps = [float(s.get("timestep")) for s in sets]
+    freqs = sorted(md["frequency_hz"] for md in modes)
+    assert len(steps) == len(freqs)
+    assert all(abs(a - b) <= 1e-6 * b for a, b in zip(sorted(steps), freqs))
