@@ -14,7 +14,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 use wheelrail::adapters::ReducedStability;
 use wheelrail::optimize::Problem;
-use wheelrail::sweep::{sweep, Axis, Sweep, SweepOptions};
+use wheelrail::sweep::{stability_map, sweep, Axis, Sweep, SweepOptions};
 use wheelrail::threshold::{find_threshold, ThresholdOptions};
 use wheelrail_fmu::FmiVersion;
 use wheelrail_solver::analysis::AnalysisReport;
@@ -130,6 +130,22 @@ fn run_figure(model: &ReducedStability, fig: &Figure, out: &Path) -> Result<Swee
     Ok(s)
 }
 
+/// Points per axis of the study's two-parameter chart.
+const MAP_STEPS: usize = 6;
+
+/// min ζ over μ ∈ [0.1, 0.8] × K_RV ∈ [0.2, 10] × nominal (log): `map_mu_K_RV.csv` and `.svg`.
+/// Returns (unstable points, points).
+fn stability_chart(model: &ReducedStability, out: &Path) -> Result<(usize, usize), CliError> {
+    let k = model.model.nominal.get("K_RV").unwrap_or(5e7);
+    let mu = Axis::new("mu", 0.1, 0.8, MAP_STEPS, false);
+    let krv = Axis::new("K_RV", 0.2 * k, 10.0 * k, MAP_STEPS, true);
+    let map = stability_map(model, &[], &mu, &krv, &SweepOptions::default()).map_err(CliError::failure)?;
+    std::fs::write(out.join("map_mu_K_RV.csv"), map.to_csv()).map_err(CliError::failure)?;
+    super::plots::stability_chart(&out.join("map_mu_K_RV.svg"), &map).map_err(CliError::Failure)?;
+    let unstable = map.unstable_count.iter().flatten().filter(|&&c| c > 0).count();
+    Ok((unstable, MAP_STEPS * MAP_STEPS))
+}
+
 /// A model in which setting K_RV also sets K_RL = K_RV / 2 (the paper's Figure 6).
 struct TiedLateral<'a> {
     inner: &'a ReducedStability,
@@ -225,6 +241,13 @@ pub fn run(args: StudyArgs) -> CliResult {
             figure_summary(&s)
         );
     }
+    progress("stability chart μ × K_RV");
+    let map = stability_chart(&stability, out)?;
+    let _ = writeln!(
+        figures,
+        "### Stability chart: μ against K_RV\n\n![stability chart](map_mu_K_RV.svg)\n\n{} of {} points unstable.\n",
+        map.0, map.1
+    );
     progress("optimization (reduced model)");
     let problem = Problem::default_fastener();
     let result = optimize(&model, reduced.clone(), &problem, false)?;
