@@ -6,7 +6,7 @@ mod common;
 use wheelrail_fmu::importer::fmi2::{Fmi2, Options};
 use wheelrail_fmu::FmiVersion;
 
-fn load() -> (std::path::PathBuf, Fmi2) {
+fn load() -> (common::TempDir, Fmi2) {
     let (dir, d) = common::unpacked(FmiVersion::V2);
     let fmu = Fmi2::load(&dir, d).expect("load");
     (dir, fmu)

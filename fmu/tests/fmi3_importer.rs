@@ -8,7 +8,7 @@ use wheelrail_fmu::importer::fmi3::{Fmi3, Instance, Options};
 use wheelrail_fmu::importer::{open, parse_description, ImportType, Version};
 use wheelrail_fmu::FmiVersion;
 
-fn load() -> (std::path::PathBuf, Fmi3) {
+fn load() -> (common::TempDir, Fmi3) {
     let (dir, d) = common::unpacked(FmiVersion::V3);
     let fmu = Fmi3::load(&dir, d).expect("load");
     (dir, fmu)

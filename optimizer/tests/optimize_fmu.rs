@@ -51,8 +51,8 @@ sliding = true
 kind = "growth_rate"
 "#;
 
-fn write(name: &str, text: &str) -> String {
-    let path = common::temp_dir("problem").join(name);
+fn write(dir: &std::path::Path, name: &str, text: &str) -> String {
+    let path = dir.join(name);
     std::fs::write(&path, text).unwrap();
     path.display().to_string()
 }
@@ -78,7 +78,8 @@ fn f(v: &serde_json::Value) -> f64 {
 /// differences.
 #[test]
 fn fmu_optimum_matches_the_reduced_model_and_both_fmi_versions_agree() {
-    let problem = write("growth.toml", GROWTH_PROBLEM);
+    let dir = common::temp_dir("problem");
+    let problem = write(&dir, "growth.toml", GROWTH_PROBLEM);
     let wrm = common::reduced_file();
     let fmu3 = common::fmu(FmiVersion::V3).display().to_string();
     let fmu2 = common::fmu(FmiVersion::V2).display().to_string();
@@ -207,6 +208,7 @@ fn bad_fmus_and_problems_are_refused_with_status_2() {
         &["cannot be used with"],
     );
     let with_constraint = write(
+        &dir,
         "constraint.toml",
         &format!("{GROWTH_PROBLEM}\n[constraints]\nrail_deflection_mm = [0.5, 2.0]\n"),
     );
@@ -215,6 +217,7 @@ fn bad_fmus_and_problems_are_refused_with_status_2() {
         &["rail_deflection_mm", "--reduced"],
     );
     let unknown = write(
+        &dir,
         "unknown.toml",
         &GROWTH_PROBLEM.replace("mu = 0.3", "mu = 0.3\nrail_length = 30.0"),
     );
@@ -223,6 +226,7 @@ fn bad_fmus_and_problems_are_refused_with_status_2() {
         &["rail_length", "scenario 2", "K_RV"],
     );
     let wide = write(
+        &dir,
         "wide.toml",
         &GROWTH_PROBLEM.replace("[1.0e7, 5.0e8]", "[1.0e6, 5.0e8]"),
     );
@@ -230,7 +234,11 @@ fn bad_fmus_and_problems_are_refused_with_status_2() {
         &["optimize", "--fmu", &fmu, "--problem", &wide],
         &["K_RV", "1000000", "range"],
     );
-    let friction = write("friction.toml", &GROWTH_PROBLEM.replace("mu = 0.3", "mu = 0.95"));
+    let friction = write(
+        &dir,
+        "friction.toml",
+        &GROWTH_PROBLEM.replace("mu = 0.3", "mu = 0.95"),
+    );
     refused(
         &["optimize", "--fmu", &fmu, "--problem", &friction],
         &["scenario 2", "mu", "0.95"],

@@ -49,8 +49,25 @@ pub fn fmu_library() -> &'static Path {
     })
 }
 
+/// A temporary directory, removed with everything in it when dropped.
+#[derive(Debug)]
+pub struct TempDir(PathBuf);
+
+impl std::ops::Deref for TempDir {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
 /// A fresh temporary directory.
-pub fn temp_dir(tag: &str) -> PathBuf {
+pub fn temp_dir(tag: &str) -> TempDir {
     use std::sync::atomic::{AtomicUsize, Ordering};
     static N: AtomicUsize = AtomicUsize::new(0);
     let d = std::env::temp_dir().join(format!(
@@ -60,7 +77,20 @@ pub fn temp_dir(tag: &str) -> PathBuf {
     ));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("temp dir");
-    d
+    TempDir(d)
+}
+
+/// `name` in cargo's scratch folder for tests, written by `make` under a name of this process
+/// and renamed into place: each run replaces the last (an FMU holds the ~130 MB debug library),
+/// and other processes reading the old file do not notice.
+fn scratch_file(name: &str, make: impl FnOnce(&Path)) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("optimizer-tests");
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    let out = dir.join(name);
+    let part = dir.join(format!("{name}.{}", std::process::id()));
+    make(&part);
+    std::fs::rename(&part, &out).expect("rename into place");
+    out
 }
 
 /// The synthetic FMU of `version` (built once per test process).
@@ -72,24 +102,24 @@ pub fn fmu(version: FmiVersion) -> &'static Path {
         FmiVersion::V3 => &V3,
     };
     cell.get_or_init(|| {
-        let out = temp_dir("fmu").join(format!("WheelRail-{version:?}.fmu"));
-        build_fmu(
-            version,
-            None,
-            &wheelrail_fmu::synthetic::reduced_model(),
-            fmu_library(),
-            &out,
-        )
-        .expect("build_fmu");
-        out
+        scratch_file(&format!("WheelRail-{version:?}.fmu"), |out| {
+            build_fmu(
+                version,
+                None,
+                &wheelrail_fmu::synthetic::reduced_model(),
+                fmu_library(),
+                out,
+            )
+            .expect("build_fmu")
+        })
     })
 }
 
 /// The synthetic reduced model written as a .wrm file.
 pub fn reduced_file() -> PathBuf {
-    let path = temp_dir("wrm").join("synthetic.wrm");
-    wheelrail_fmu::synthetic::reduced_model()
-        .save(&path)
-        .expect("save the synthetic model");
-    path
+    scratch_file("synthetic.wrm", |out| {
+        wheelrail_fmu::synthetic::reduced_model()
+            .save(out)
+            .expect("save the synthetic model")
+    })
 }
