@@ -7,24 +7,31 @@ use std::path::{Path, PathBuf};
 use wheelrail_fmu::{build_fmu, FmiVersion};
 use wheelrail_solver::reduced::ReducedModel;
 
-/// The FMU library built beside the `wheelrail` executable (`libwheelrail_fmu.so`).
+/// The FMU library built with the `wheelrail` executable: cargo builds `libwheelrail_fmu.so`
+/// into `deps/` as a dependency of the executable and copies it up beside it when the FMU
+/// crate is built by itself. Of those present, the newest is taken.
 pub fn fmu_library() -> Result<PathBuf, CliError> {
     let exe = std::env::current_exe().map_err(CliError::failure)?;
     let dir = exe
         .parent()
         .ok_or_else(|| CliError::Failure("cannot locate the executable's folder".into()))?;
-    for candidate in [
+    let newest = [
         dir.join("libwheelrail_fmu.so"),
+        dir.join("deps/libwheelrail_fmu.so"),
         dir.join("../libwheelrail_fmu.so"),
-    ] {
-        if candidate.exists() {
-            return Ok(candidate);
-        }
-    }
-    Err(CliError::Failure(format!(
-        "libwheelrail_fmu.so not found next to {}: build it with `cargo build --release -p wheelrail-fmu`",
-        exe.display()
-    )))
+    ]
+    .into_iter()
+    .filter_map(|p| {
+        let modified = std::fs::metadata(&p).and_then(|m| m.modified()).ok()?;
+        Some((modified, p))
+    })
+    .max_by_key(|(modified, _)| *modified);
+    newest.map(|(_, p)| p).ok_or_else(|| {
+        CliError::Failure(format!(
+            "libwheelrail_fmu.so not found next to {}: build it with `cargo build --release -p wheelrail-fmu`",
+            exe.display()
+        ))
+    })
 }
 
 /// Writes the FMU of `reduced` for `version` to `out`.
