@@ -3,7 +3,6 @@
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
-use num_complex::Complex64;
 
 /// `a · b`.
 pub fn mul(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
@@ -79,59 +78,6 @@ impl Lu {
     }
 }
 
-/// Eigenvalues and right eigenvectors of a real square matrix (columns of `vectors`, complex).
-pub struct RealEigen {
-    pub values: Vec<Complex64>,
-    pub vectors: Mat<Complex64>,
-}
-
-/// Eigen-decomposition of a real matrix, single-threaded.
-pub fn eigen_real(a: MatRef<'_, f64>) -> Result<RealEigen, String> {
-    let n = a.nrows();
-    if (0..n).any(|j| (0..n).any(|i| !a[(i, j)].is_finite())) {
-        return Err("matrix has non-finite entries".into());
-    }
-    let mut u = Mat::<f64>::zeros(n, n);
-    let mut s_re = faer::diag::Diag::<f64>::zeros(n);
-    let mut s_im = faer::diag::Diag::<f64>::zeros(n);
-    let yes = faer::linalg::evd::ComputeEigenvectors::Yes;
-    let no = faer::linalg::evd::ComputeEigenvectors::No;
-    let scratch = faer::linalg::evd::evd_scratch::<f64>(n, no, yes, Par::Seq, Default::default());
-    let mut buf = faer::dyn_stack::MemBuffer::new(scratch);
-    faer::linalg::evd::evd_real(
-        a,
-        s_re.as_mut(),
-        s_im.as_mut(),
-        None,
-        Some(u.as_mut()),
-        Par::Seq,
-        faer::dyn_stack::MemStack::new(&mut buf),
-        Default::default(),
-    )
-    .map_err(|e| format!("{e:?}"))?;
-    let mut values = vec![Complex64::new(0.0, 0.0); n];
-    let mut vectors = Mat::<Complex64>::zeros(n, n);
-    let mut j = 0;
-    while j < n {
-        if s_im[j] == 0.0 || j + 1 == n {
-            values[j] = Complex64::new(s_re[j], 0.0);
-            for i in 0..n {
-                vectors[(i, j)] = Complex64::new(u[(i, j)], 0.0);
-            }
-            j += 1;
-        } else {
-            values[j] = Complex64::new(s_re[j], s_im[j]);
-            values[j + 1] = Complex64::new(s_re[j], -s_im[j]);
-            for i in 0..n {
-                vectors[(i, j)] = Complex64::new(u[(i, j)], u[(i, j + 1)]);
-                vectors[(i, j + 1)] = Complex64::new(u[(i, j)], -u[(i, j + 1)]);
-            }
-            j += 2;
-        }
-    }
-    Ok(RealEigen { values, vectors })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -151,21 +97,6 @@ mod tests {
         for j in 0..2 {
             for i in 0..9 {
                 assert!((r[(i, j)] - b[(i, j)]).abs() < 1e-10);
-            }
-        }
-    }
-
-    #[test]
-    fn eigen_residual() {
-        let a = sample(8);
-        let e = eigen_real(a.as_ref()).expect("converges");
-        for (k, lam) in e.values.iter().enumerate() {
-            for i in 0..8 {
-                let mut av = Complex64::new(0.0, 0.0);
-                for j in 0..8 {
-                    av += a[(i, j)] * e.vectors[(j, k)];
-                }
-                assert!((av - lam * e.vectors[(i, k)]).norm() < 1e-9);
             }
         }
     }

@@ -20,7 +20,8 @@
 //! diag(ω_s I, I) and the inputs by a constant first so that the augmented matrix is balanced.
 
 use super::isolate::isolated;
-use super::spectrum::{spectrum_of, ReducedSpectrum};
+use super::spectrum::{spectrum_from, ReducedSpectrum};
+use super::state_eigen::{mass_factor, state_eigen, StateEigen};
 use super::{dense, expm, truncate, ReducedError, ReducedModel};
 use crate::model::Parameters;
 use faer::Mat;
@@ -42,6 +43,8 @@ pub struct StateSpace {
     pub dropped_max_growth_rate: f64,
     /// Spectral projector on the removed eigenvalues, applied at every step.
     dropped_projector: Option<Mat<f64>>,
+    /// Lower Cholesky factor of the reduced mass (the eigen-solve's congruence).
+    pub(crate) mass_factor: Mat<f64>,
 }
 
 impl StateSpace {
@@ -90,6 +93,7 @@ impl StateSpace {
             dropped: 0,
             dropped_max_growth_rate: f64::NEG_INFINITY,
             dropped_projector: None,
+            mass_factor: mass_factor(model.mass.as_ref())?,
         })
     }
 
@@ -102,6 +106,7 @@ impl StateSpace {
         d: Mat<f64>,
         omega_scale: f64,
     ) -> Self {
+        let n = a.nrows() / 2;
         StateSpace {
             a,
             b,
@@ -113,6 +118,7 @@ impl StateSpace {
             dropped: 0,
             dropped_max_growth_rate: f64::NEG_INFINITY,
             dropped_projector: None,
+            mass_factor: Mat::identity(n, n),
         }
     }
 
@@ -120,7 +126,19 @@ impl StateSpace {
     /// part of the response quasi-statically (see [`super::truncate`]). Eigenvalues in the band
     /// are unchanged; the static gain from the inputs to the outputs is preserved.
     pub fn truncate_above(&mut self, f_cut_hz: f64) -> Result<(), ReducedError> {
-        let dropped = truncate::dropped_above(self, f_cut_hz)?;
+        let eig = self.eigen(true)?;
+        self.truncate_with(&eig, f_cut_hz)
+    }
+
+    /// Eigen-decomposition of A (with left vectors if `want_left`).
+    pub(crate) fn eigen(&self, want_left: bool) -> Result<StateEigen, ReducedError> {
+        state_eigen(self.a.as_ref(), self.mass_factor.as_ref(), want_left)
+    }
+
+    /// [`StateSpace::truncate_above`] with the eigen-decomposition `eig` of the current A
+    /// (with left vectors).
+    pub(crate) fn truncate_with(&mut self, eig: &StateEigen, f_cut_hz: f64) -> Result<(), ReducedError> {
+        let dropped = truncate::dropped_above(eig, f_cut_hz)?;
         if dropped.count == 0 {
             return Ok(());
         }
@@ -239,8 +257,9 @@ impl Simulator {
         if self.point.as_ref() != Some(point) || self.spectrum.is_none() {
             let (ss, spectrum) = isolated(|| -> Result<_, ReducedError> {
                 let mut ss = StateSpace::new(model, point)?;
-                let spectrum = spectrum_of(&ss, model.size(), model.band_hz)?;
-                ss.truncate_above(model.nominal.basis_hz)?;
+                let eig = ss.eigen(true)?;
+                let spectrum = spectrum_from(&eig, model.size(), model.band_hz);
+                ss.truncate_with(&eig, model.nominal.basis_hz)?;
                 Ok((ss, spectrum))
             })?;
             self.point = Some(point.clone());

@@ -27,6 +27,7 @@ mod project;
 pub mod select;
 pub mod sensitivity;
 mod spectrum;
+mod state_eigen;
 mod truncate;
 
 pub use dynamics::{Discretization, Simulator, StateSpace};

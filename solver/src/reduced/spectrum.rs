@@ -1,14 +1,14 @@
 //! Complex eigenvalues of the reduced quadratic problem at one parameter point.
 //!
 //! $(M\lambda^2 + C\lambda + K - K_f)\varphi = 0$ is solved through its first companion
-//! linearization $A = \begin{bmatrix}0 & I\\ -M^{-1}(K-K_f) & -M^{-1}C\end{bmatrix}$ (the same
-//! matrix that drives the dynamics), with time scaled by ω₀ so that both blocks are of order one.
-//! (A dense QEP solver with left vectors, `stability::qep`, replaces this once it exists.)
+//! linearization $A = \begin{bmatrix}0 & I\\ -M^{-1}(K-K_f) & -M^{-1}C\end{bmatrix}$, the same
+//! matrix that drives the dynamics, in the congruent and time-scaled form of
+//! [`super::state_eigen`].
 
 use super::dynamics::StateSpace;
-use super::{dense, ReducedError, ReducedModel};
+use super::state_eigen::StateEigen;
+use super::{ReducedError, ReducedModel};
 use crate::model::Parameters;
-use faer::Mat;
 use num_complex::Complex64;
 use std::f64::consts::PI;
 
@@ -48,36 +48,20 @@ impl ReducedModel {
     /// change a parameter the model was not built for, are refused.
     pub fn evaluate(&self, point: &Parameters) -> Result<ReducedSpectrum, ReducedError> {
         let ss = StateSpace::new(self, point)?;
-        spectrum_of(&ss, self.size(), self.band_hz)
+        Ok(spectrum_from(&ss.eigen(false)?, self.size(), self.band_hz))
     }
 }
 
-/// Eigenvalues of the state matrix of `ss` (N generalized coordinates) kept in `band` (Hz).
-pub(crate) fn spectrum_of(
-    ss: &StateSpace,
-    n: usize,
-    band: [f64; 2],
-) -> Result<ReducedSpectrum, ReducedError> {
-    // Balanced and time-scaled: with x̃ = diag(ω₀ I, I) x the matrix A/ω₀ becomes
-    // [[0, I], [−M⁻¹K/ω₀², −M⁻¹C/ω₀]], whose blocks are all of order one (plain A/ω₀ has blocks
-    // of order 1/ω₀ and ω₀, on which the Schur iteration can take very many sweeps). The
-    // eigenvalues are those of A/ω₀; the top half of an eigenvector is still proportional to q.
-    let w0 = ss.omega_scale;
-    let scaled = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
-        (true, true) => 0.0,
-        (true, false) => ss.a[(i, j)],
-        (false, true) => ss.a[(i, j)] / (w0 * w0),
-        (false, false) => ss.a[(i, j)] / w0,
-    });
-    let eig = dense::eigen_real(scaled.as_ref()).map_err(ReducedError::Eigen)?;
+/// The modes in `band` (Hz) of the eigen-decomposition `eig` of a state matrix of N
+/// generalized coordinates.
+pub(crate) fn spectrum_from(eig: &StateEigen, n: usize, band: [f64; 2]) -> ReducedSpectrum {
     let mut modes = Vec::new();
-    for (k, s) in eig.values.iter().enumerate() {
-        let lam = s * w0;
+    for (k, &lam) in eig.values.iter().enumerate() {
         let f = lam.im / (2.0 * PI);
         if lam.im <= 0.0 || f < band[0] || f > band[1] {
             continue;
         }
-        let mut vector: Vec<Complex64> = (0..n).map(|i| eig.vectors[(i, k)]).collect();
+        let mut vector: Vec<Complex64> = (0..n).map(|i| eig.right[(i, k)]).collect();
         let big = vector
             .iter()
             .copied()
@@ -106,11 +90,11 @@ pub(crate) fn spectrum_of(
         .iter()
         .filter(|m| m.unstable)
         .max_by(|a, b| a.real.total_cmp(&b.real));
-    Ok(ReducedSpectrum {
+    ReducedSpectrum {
         min_effective_damping_ratio: min_zeta,
         max_growth_rate: max_re,
         unstable_count,
         dominant_unstable_frequency_hz: dominant.map(|m| m.frequency_hz),
         modes,
-    })
+    }
 }

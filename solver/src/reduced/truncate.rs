@@ -14,13 +14,11 @@
 //! $D \leftarrow D - C A_D^{+} B$ with $A_D^{+} = \sum_{k\in D} v_k w_k^H / (\lambda_k w_k^H v_k)$,
 //!
 //! so that the retained modes evolve exactly and the dropped ones follow the input statically.
-//! The eigen-decomposition is taken of the balanced matrix $\tilde A = T A T^{-1}/\omega_s$,
-//! $T = \operatorname{diag}(\omega_s I, I)$.
+//! The eigen-decomposition is the one of [`super::state_eigen`], shared with the spectrum.
 
-use super::dynamics::StateSpace;
+use super::state_eigen::StateEigen;
 use super::ReducedError;
-use faer::linalg::evd::{evd_real, evd_scratch, ComputeEigenvectors};
-use faer::{Mat, Par};
+use faer::Mat;
 use num_complex::Complex64;
 use std::f64::consts::PI;
 
@@ -38,69 +36,43 @@ pub(crate) struct Dropped {
     pub pseudo_inverse: Mat<f64>,
 }
 
-/// Eigenvalues with $|\lambda| > 2\pi f_{cut}$ and their projectors.
-pub(crate) fn dropped_above(ss: &StateSpace, f_cut_hz: f64) -> Result<Dropped, ReducedError> {
-    let ns = ss.a.nrows();
-    let n = ns / 2;
-    let w0 = ss.omega_scale;
-    let t = |i: usize| if i < n { w0 } else { 1.0 };
-    let bal = Mat::from_fn(ns, ns, |i, j| t(i) * ss.a[(i, j)] / t(j) / w0);
-    let (mut sr, mut si) = (
-        faer::diag::Diag::<f64>::zeros(ns),
-        faer::diag::Diag::<f64>::zeros(ns),
-    );
-    let (mut ul, mut ur) = (Mat::<f64>::zeros(ns, ns), Mat::<f64>::zeros(ns, ns));
-    let yes = ComputeEigenvectors::Yes;
-    let scratch = evd_scratch::<f64>(ns, yes, yes, Par::Seq, Default::default());
-    let mut buf = faer::dyn_stack::MemBuffer::new(scratch);
-    evd_real(
-        bal.as_ref(),
-        sr.as_mut(),
-        si.as_mut(),
-        Some(ul.as_mut()),
-        Some(ur.as_mut()),
-        Par::Seq,
-        faer::dyn_stack::MemStack::new(&mut buf),
-        Default::default(),
-    )
-    .map_err(|e| ReducedError::Eigen(format!("{e:?}")))?;
-    let cut = 2.0 * PI * f_cut_hz / w0;
+/// Eigenvalues with $|\lambda| > 2\pi f_{cut}$ and their projectors, from the eigen-decomposition
+/// `eig` of the state matrix (with left vectors).
+pub(crate) fn dropped_above(eig: &StateEigen, f_cut_hz: f64) -> Result<Dropped, ReducedError> {
+    let left = eig
+        .left
+        .as_ref()
+        .ok_or_else(|| ReducedError::Eigen("truncation needs left eigenvectors".into()))?;
+    let ns = eig.values.len();
+    let cut = 2.0 * PI * f_cut_hz;
     let mut projector = Mat::<f64>::zeros(ns, ns);
     let mut a_part = Mat::<f64>::zeros(ns, ns);
     let mut pseudo_inverse = Mat::<f64>::zeros(ns, ns);
     let (mut count, mut max_growth_rate) = (0usize, f64::NEG_INFINITY);
     let mut j = 0;
     while j < ns {
-        let pair = si[j] != 0.0 && j + 1 < ns;
-        let lam = Complex64::new(sr[j], si[j]);
-        let vec = |u: &Mat<f64>, i: usize| {
-            if pair {
-                Complex64::new(u[(i, j)], u[(i, j + 1)])
-            } else {
-                Complex64::new(u[(i, j)], 0.0)
-            }
-        };
+        let lam = eig.values[j];
+        let pair = lam.im != 0.0 && j + 1 < ns;
         if lam.norm() > cut {
-            let v: Vec<Complex64> = (0..ns).map(|i| vec(&ur, i)).collect();
-            let w: Vec<Complex64> = (0..ns).map(|i| vec(&ul, i)).collect();
-            let wv: Complex64 = w.iter().zip(&v).map(|(a, b)| a.conj() * b).sum();
+            let v = eig.right.col(j);
+            let w = left.col(j);
+            let wv: Complex64 = (0..ns).map(|i| w[i].conj() * v[i]).sum();
             if wv.norm() == 0.0 || !wv.is_finite() {
                 return Err(ReducedError::Eigen("defective eigenvalue above the basis".into()));
             }
             // A conjugate pair contributes twice the real part of one member's term.
             let weight = if pair { 2.0 } else { 1.0 };
             for c in 0..ns {
-                // Back to the original coordinates: v ← T⁻¹ v, wᴴ ← wᴴ T.
-                let wc = w[c].conj() * t(c);
+                let wc = w[c].conj() / wv;
                 for r in 0..ns {
-                    let p = v[r] / t(r) * wc / wv;
+                    let p = v[r] * wc;
                     projector[(r, c)] += weight * p.re;
-                    a_part[(r, c)] += weight * (p * lam * w0).re;
-                    pseudo_inverse[(r, c)] += weight * (p / (lam * w0)).re;
+                    a_part[(r, c)] += weight * (p * lam).re;
+                    pseudo_inverse[(r, c)] += weight * (p / lam).re;
                 }
             }
             count += if pair { 2 } else { 1 };
-            max_growth_rate = max_growth_rate.max(lam.re * w0);
+            max_growth_rate = max_growth_rate.max(lam.re);
         }
         j += if pair { 2 } else { 1 };
     }
@@ -116,6 +88,7 @@ pub(crate) fn dropped_above(ss: &StateSpace, f_cut_hz: f64) -> Result<Dropped, R
 #[cfg(test)]
 mod tests {
     use super::super::dense;
+    use super::super::dynamics::StateSpace;
     use super::*;
 
     /// Two coupled oscillators, ω₁ = 2π·100 Hz damped, ω₂ = 2π·5 kHz with negative damping
@@ -171,7 +144,9 @@ mod tests {
         }
         assert_eq!(after.iter().filter(|m| m.norm() < 1e-6).count(), 2);
         // Static gain: the retained part from the original A on (I − P_D)B, plus the new D.
-        let p = dropped_above(&full, 1000.0).unwrap().projector;
+        let p = dropped_above(&full.eigen(true).unwrap(), 1000.0)
+            .unwrap()
+            .projector;
         let pb = dense::mul(p.as_ref(), full.b.as_ref());
         let mut retained_b = full.b.clone();
         dense::axpy(&mut retained_b, -1.0, &pb);

@@ -1,0 +1,107 @@
+//! The eigen-solve behind `ReducedModel::evaluate` and the FMU's `Simulator::prepare` on a real
+//! reduced model (slow suite): the short track with lateral sliding, whose basis holds static
+//! corrections (a reduced mass that is not the identity). At every point (among them one at
+//! which the former solve on $M^{-1}K$ did not finish in minutes) each mode in the band solves
+//! the quadratic problem to a backward error below 1e-6 and no larger than that of the QEP
+//! solver of `evaluate_detailed`, whose eigenvalues both paths reproduce. Prints the time per
+//! point: `cargo test --release -p wheelrail-solver --test reduced_spectrum -- --ignored --nocapture`
+use faer::c64;
+use std::time::Instant;
+use wheelrail_solver::analysis::reduce::{reduced_model, DEFAULT_PARTICIPATION_TOL};
+use wheelrail_solver::analysis::{analyze_model, AnalysisOptions};
+use wheelrail_solver::model::{Model, Parameters};
+use wheelrail_solver::reduced::{ReducedModel, Simulator};
+
+/// Backward error of (λ, φ): ‖(Mλ² + Cλ + K)φ‖ / ((|λ|²‖M‖ + |λ|‖C‖ + ‖K‖)‖φ‖), Frobenius norms.
+fn backward_error(model: &ReducedModel, p: &Parameters, lam: c64, phi: &[c64]) -> f64 {
+    let pm = model.point_matrices(p).expect("point in the box");
+    let n = phi.len();
+    let mut worst = 0.0f64;
+    for i in 0..n {
+        let mut r = c64::new(0.0, 0.0);
+        for (j, v) in phi.iter().enumerate() {
+            r += (lam * lam * model.mass[(i, j)] + lam * pm.c[(i, j)] + pm.k[(i, j)]) * v;
+        }
+        worst += r.norm_sqr();
+    }
+    let scale = lam.norm_sqr() * model.mass.norm_l2() + lam.norm() * pm.c.norm_l2() + pm.k.norm_l2();
+    let phin = phi.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt();
+    worst.sqrt() / (scale * phin)
+}
+
+#[test]
+#[ignore = "slow: builds the short-track reduced model (release mode)"]
+fn reduced_eigen_solve_converges_with_small_backward_error() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/short_track.toml");
+    let mut model = Model::from_file(&path).expect("model file");
+    model.set("sliding_angle_deg", 90.0).unwrap();
+    let quiet = |_: &str| {};
+    let opts = AnalysisOptions {
+        sensitivities: Vec::new(),
+        progress: &quiet,
+    };
+    let nominal = analyze_model(&model, &opts).expect("nominal analysis");
+    let reduced = reduced_model(&nominal, DEFAULT_PARTICIPATION_TOL).expect("reduced model");
+    let base = reduced.nominal.clone();
+    let mut points = Vec::new();
+    let mut stalled = base.clone();
+    stalled.mu = 0.3;
+    stalled.K_RV = 73945273.71515884;
+    stalled.K_RL = 36968782.04549464;
+    stalled.C_RV = 5000.003152262735;
+    stalled.C_RL = 7689.527837189912;
+    points.push(stalled);
+    for (mu, k, c) in [
+        (0.0, 1.0, 1.0),
+        (0.8, 0.2, 1.0),
+        (0.6, 10.0, 50.0),
+        (0.4, 3.0, 7.0),
+    ] {
+        let mut p = base.clone();
+        p.mu = mu;
+        p.K_RV *= k;
+        p.K_RL *= k;
+        p.C_RV *= c;
+        p.C_RL *= c;
+        points.push(p);
+    }
+    println!(
+        "{:>3} {:>5} {:>6} {:>6} {:>12} {:>12} {:>10} {:>10}",
+        "pt", "mu", "modes", "unst", "evaluate s", "prepare s", "max berr", "QEP berr"
+    );
+    for (k, p) in points.iter().enumerate() {
+        let t = Instant::now();
+        let spectrum = reduced.evaluate(p).expect("evaluate");
+        let t_eval = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let mut sim = Simulator::new();
+        let prepared = sim.prepare(&reduced, p).expect("prepare").clone();
+        let t_prep = t.elapsed().as_secs_f64();
+        assert_eq!(prepared.modes.len(), spectrum.modes.len());
+        let detailed = reduced.evaluate_detailed(p, &[]).expect("detailed");
+        assert_eq!(detailed.len(), spectrum.modes.len(), "point {k}");
+        let (mut worst, mut worst_qep) = (0.0f64, 0.0f64);
+        for (m, d) in spectrum.modes.iter().zip(&detailed) {
+            let lam = c64::new(m.real, m.imag);
+            let berr = backward_error(&reduced, p, lam, &m.vector);
+            let x: Vec<c64> = d.eigen.x.iter().copied().collect();
+            let berr_qep = backward_error(&reduced, p, d.eigen.lambda, &x);
+            worst_qep = worst_qep.max(berr_qep);
+            worst = worst.max(berr);
+            // The wheels' nearly repeated modes are the worst conditioned (≈ 1e-7 here).
+            assert!(
+                berr < 1e-6 && berr <= 2.0 * berr_qep + 1e-12,
+                "point {k}: mode at {:.2} Hz has backward error {berr:e} (QEP solver {berr_qep:e})",
+                m.frequency_hz
+            );
+            let gap = (lam - d.eigen.lambda).norm() / lam.norm();
+            assert!(gap < 1e-8, "point {k}: {lam} vs QEP solver {}", d.eigen.lambda);
+        }
+        println!(
+            "{k:>3} {:>5.2} {:>6} {:>6} {t_eval:>12.3} {t_prep:>12.3} {worst:>10.1e} {worst_qep:>10.1e}",
+            p.mu,
+            spectrum.modes.len(),
+            spectrum.unstable_count
+        );
+    }
+}
