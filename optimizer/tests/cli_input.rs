@@ -142,3 +142,34 @@ fn set_overrides_are_checked_together_whatever_their_order() {
         &["rail_length"],
     );
 }
+
+/// Parameter values a command would evaluate outside the reduced model's box, or unknown
+/// parameter names, are refused before the (long) full analysis that builds the reduced model.
+#[test]
+fn sweep_threshold_and_optimize_check_their_values_before_the_analysis() {
+    refused(
+        &["sweep", "--param", "no_such", "--from", "0", "--to", "1"],
+        &["no_such", "unknown parameter", "K_RV"],
+    );
+    refused(
+        &["sweep", "--param", "K_RV", "--from", "1e5", "--to", "1e8"],
+        &["--from", "K_RV", "100000", "10000000 <= K_RV <= 500000000"],
+    );
+    refused(
+        &["threshold", "--param", "mu", "--from", "0", "--to", "1.5"],
+        &["--to", "mu", "1.5", "0 <= mu <= 0.8"],
+    );
+    refused(
+        &["sweep", "--param", "rail_length", "--from", "10", "--to", "20"],
+        &["rail_length", "not a parameter of the reduced model"],
+    );
+    let problem = write_temp(
+        "wide.toml",
+        "[design]\nnames = [\"K_RV\"]\nbounds = [[1.0e5, 1.0e8]]\n\n[[scenario]]\nmu = 0.3\n",
+    );
+    let (code, _, err) = wheelrail(&["optimize", "--problem", problem.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("K_RV") && err.contains("100000"), "{err}");
+    // Assembly only: far less than the minutes of a full analysis of the default model.
+    assert!(!err.contains("real modes"), "an analysis ran: {err}");
+}

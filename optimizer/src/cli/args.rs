@@ -46,6 +46,7 @@ pub struct OptimizeArgs {
     /// Problem file (TOML); the built-in default problem when omitted.
     #[arg(long, value_name = "FILE")]
     pub problem: Option<PathBuf>,
+    /// Reduced-model file (from `wheelrail reduce`); built from the model when omitted.
     #[arg(long, value_name = "FILE")]
     pub reduced: Option<PathBuf>,
     /// Optimize through this FMU (FMI 2.0 or 3.0 Co-Simulation) as a black box, instead of
@@ -71,6 +72,7 @@ pub struct FmuArgs {
     /// FMI version: 2 or 3.
     #[arg(long, default_value_t = 2)]
     pub fmi: u32,
+    /// Reduced-model file (from `wheelrail reduce`); built from the model when omitted.
     #[arg(long, value_name = "FILE")]
     pub reduced: Option<PathBuf>,
     /// Output file (default out/WheelRail-fmi<V>.fmu).
@@ -145,6 +147,7 @@ pub struct SweepArgs {
     pub steps2: Option<usize>,
     #[arg(long)]
     pub log2: bool,
+    /// Reduced-model file (from `wheelrail reduce`); built from the model when omitted.
     #[arg(long, value_name = "FILE")]
     pub reduced: Option<PathBuf>,
     /// CSV output (stdout when omitted).

@@ -54,7 +54,7 @@ pub fn run(args: FmuArgs) -> CliResult {
         3 => FmiVersion::V3,
         v => return Err(CliError::Input(format!("--fmi {v}: expected 2 or 3"))),
     };
-    let (_, reduced) = obtain_reduced(&args.source, args.reduced.as_deref())?;
+    let (_, reduced) = obtain_reduced(&args.source, args.reduced.as_deref(), &[])?;
     let out = args
         .out
         .clone()

@@ -176,7 +176,17 @@ pub fn run(args: OptimizeArgs) -> CliResult {
         Some(fmu) => optimize_fmu(fmu, args.problem.as_deref())?,
         None => {
             let problem = load_problem(args.problem.as_deref())?;
-            let (model, reduced) = obtain_reduced(&args.source, args.reduced.as_deref())?;
+            let mut probes: Vec<(&str, f64, &str)> = Vec::new();
+            for d in &problem.design {
+                probes.push((d.name.as_str(), d.lower, "a design variable's lower bound"));
+                probes.push((d.name.as_str(), d.upper, "a design variable's upper bound"));
+            }
+            for s in &problem.scenarios {
+                for (name, value) in &s.overrides {
+                    probes.push((name.as_str(), *value, "a scenario"));
+                }
+            }
+            let (model, reduced) = obtain_reduced(&args.source, args.reduced.as_deref(), &probes)?;
             optimize(&model, reduced, &problem, !args.no_full_check)?
         }
     };

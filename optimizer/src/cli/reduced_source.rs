@@ -8,7 +8,7 @@ use std::path::Path;
 use wheelrail_solver::analysis::reduce::{reduced_model, DEFAULT_PARTICIPATION_TOL};
 use wheelrail_solver::analysis::{analyze_model, AnalysisOptions, ModelAnalysis};
 use wheelrail_solver::model::Model;
-use wheelrail_solver::reduced::ReducedModel;
+use wheelrail_solver::reduced::{ParamBox, ReducedModel};
 
 /// Full analysis of `model` and its reduced model.
 pub fn build_reduced(model: &Model) -> Result<(ModelAnalysis, ReducedModel), CliError> {
@@ -23,21 +23,74 @@ pub fn build_reduced(model: &Model) -> Result<(ModelAnalysis, ReducedModel), Cli
     Ok((analysis, reduced))
 }
 
-/// The reduced model from `--reduced FILE` or, without it, built from the model (slow).
-pub fn obtain_reduced(source: &ModelSource, file: Option<&Path>) -> Result<(Model, ReducedModel), CliError> {
+/// The reduced model from `--reduced FILE` or, without it, built from the model (slow), after
+/// [`check_probes`] of the values the command will evaluate.
+pub fn obtain_reduced(
+    source: &ModelSource,
+    file: Option<&Path>,
+    probes: &[(&str, f64, &str)],
+) -> Result<(Model, ReducedModel), CliError> {
     let model = load_model(source)?;
     match file {
         Some(path) => {
             let reduced =
                 ReducedModel::load(path).map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
+            check_probes(&model, Some(&reduced), probes)?;
             Ok((model, reduced))
         }
         None => {
+            check_probes(&model, None, probes)?;
             eprintln!("no --reduced FILE given: building the reduced model from a full analysis (`wheelrail reduce --out FILE` saves one)");
             let (_, reduced) = build_reduced(&model)?;
             Ok((model, reduced))
         }
     }
+}
+
+/// Refuses, before any analysis, parameter values a command will evaluate (`probes`: name, value
+/// and the option that gave it) that are unknown or outside the box of the reduced model, read
+/// from `--reduced` or the one a full analysis of `model` will build (known from assembly alone).
+pub fn check_probes(
+    model: &Model,
+    reduced: Option<&ReducedModel>,
+    probes: &[(&str, f64, &str)],
+) -> Result<(), CliError> {
+    for (name, _, _) in probes {
+        if wheelrail_solver::model::spec(name).is_none() {
+            let known: Vec<&str> = wheelrail_solver::model::SPECS.iter().map(|s| s.name).collect();
+            return Err(CliError::Input(format!(
+                "unknown parameter `{name}`; parameters: {}",
+                known.join(", ")
+            )));
+        }
+    }
+    if probes.is_empty() {
+        return Ok(());
+    }
+    let (param_box, nominal) = match reduced {
+        Some(r) => (r.param_box.clone(), r.nominal.clone()),
+        None => {
+            let system = wheelrail_solver::assembly::build_system(&model.params, &|_| {})
+                .map_err(CliError::failure)?;
+            (ParamBox::for_system(&system, &model.params), model.params.clone())
+        }
+    };
+    for (name, value, option) in probes {
+        let mut at = model.clone();
+        at.set(name, *value)
+            .map_err(|e| CliError::Input(format!("{option} {value}: {e}")))?;
+        param_box.check(&at.params, &nominal).map_err(|e| {
+            CliError::Input(format!(
+                "{option} {value}: {e}{}",
+                if reduced.is_none() {
+                    " (the box of the reduced model a full analysis of this model builds)"
+                } else {
+                    ""
+                }
+            ))
+        })?;
+    }
+    Ok(())
 }
 
 /// The `--set` overrides as a parameter point.

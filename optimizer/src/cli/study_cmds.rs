@@ -38,6 +38,7 @@ fn model_for(
     matrices: Option<&std::path::Path>,
     reduced: Option<&std::path::Path>,
     band: Option<&str>,
+    probes: &[(&str, f64, &str)],
 ) -> Result<ModelAndBase, CliError> {
     if let Some(dir) = matrices {
         let mut model = load_model(source)?;
@@ -45,7 +46,7 @@ fn model_for(
         let user = read_matrices(dir).map_err(CliError::input)?;
         return Ok((Box::new(MatricesStability::new(user, model)), Vec::new()));
     }
-    let (model, mut r) = obtain_reduced(source, reduced)?;
+    let (model, mut r) = obtain_reduced(source, reduced, probes)?;
     if let Some(b) = band {
         let mut m = model.clone();
         super::analyze_cmd::apply_band(&mut m, Some(b))?;
@@ -57,16 +58,17 @@ fn model_for(
 
 pub fn threshold(args: ThresholdArgs) -> CliResult {
     super::output::reserve_stdout_for(args.json.as_deref());
+    let (from, to) = match (args.from, args.to) {
+        (Some(a), Some(b)) => (a, b),
+        _ => default_range(&args.param)?,
+    };
     let (model, base) = model_for(
         &args.source,
         args.matrices.as_deref(),
         args.reduced.as_deref(),
         args.band.as_deref(),
+        &[(&args.param, from, "--from"), (&args.param, to, "--to")],
     )?;
-    let (from, to) = match (args.from, args.to) {
-        (Some(a), Some(b)) => (a, b),
-        _ => default_range(&args.param)?,
-    };
     let opts = ThresholdOptions {
         rel_tol: 1e-5,
         ..Default::default()
@@ -92,13 +94,21 @@ fn default_range(param: &str) -> Result<(f64, f64), CliError> {
 }
 
 pub fn sweep_cmd(args: SweepArgs) -> CliResult {
-    let (model, base) = model_for(&args.source, None, args.reduced.as_deref(), None)?;
     if args.steps < 2 {
         return Err(CliError::Input(format!(
             "--steps {}: expected at least 2",
             args.steps
         )));
     }
+    let mut probes = vec![
+        (args.param.as_str(), args.from, "--from"),
+        (args.param.as_str(), args.to, "--to"),
+    ];
+    if let (Some(p2), Some(a), Some(b)) = (&args.param2, args.from2, args.to2) {
+        probes.push((p2.as_str(), a, "--from2"));
+        probes.push((p2.as_str(), b, "--to2"));
+    }
+    let (model, base) = model_for(&args.source, None, args.reduced.as_deref(), None, &probes)?;
     let axis = Axis::new(&args.param, args.from, args.to, args.steps, args.log);
     let opts = SweepOptions::default();
     if let Some(p2) = &args.param2 {

@@ -38,6 +38,18 @@ impl ParamBox {
         ParamBox(b)
     }
 
+    /// The box of a reduced model of `system` built at `nominal`, known before any modal
+    /// analysis (the coefficients of its affine stiffness and damping terms).
+    pub fn for_system(system: &crate::system::System, nominal: &Parameters) -> ParamBox {
+        let mut names: Vec<String> = Vec::new();
+        for (name, _) in system.stiffness.terms.iter().chain(&system.damping.terms) {
+            if !names.contains(name) {
+                names.push(name.clone());
+            }
+        }
+        ParamBox::default_for(&names, nominal)
+    }
+
     /// [lo, hi] of `name`, if it is a parameter of the box.
     pub fn range(&self, name: &str) -> Option<[f64; 2]> {
         self.0.get(name).copied()
