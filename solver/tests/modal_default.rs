@@ -5,7 +5,9 @@
 //! default parameters (contact coefficient $k_H$ from `contact_stiffness`) and computes all modes
 //! below `WR_FMAX` Hz (default 2400) with the Sturm proof, residual tolerance `WR_TOL`
 //! (default 1e-6: rounding in $K\varphi$ alone gives relative residuals ≈ 1.5e-8 on this mesh). `WR_REFINE` sets `mesh_refinement`
-//! (default 1). Prints one table: DOF, nnz, peak RSS and time per stage.
+//! (default 1), `WR_MODEL` a model file instead of the default model, `WR_BLOCK` the Lanczos
+//! block size (default 24), `WR_SLICE` the target modes per slice (default 120). Prints one
+//! table: DOF, nnz, peak RSS and time per stage.
 
 use std::time::Instant;
 use wheelrail_solver::assembly::build_system;
@@ -51,9 +53,17 @@ fn stiffness(sys: &wheelrail_solver::system::System, p: &Parameters) -> Csc {
 #[test]
 #[ignore]
 fn default_model_modes_below_2400_hz() {
+    let base = match std::env::var("WR_MODEL") {
+        Ok(path) => {
+            wheelrail_solver::model::Model::from_file(std::path::Path::new(&path))
+                .expect("WR_MODEL: a model file")
+                .params
+        }
+        Err(_) => Parameters::default(),
+    };
     let p = Parameters {
-        mesh_refinement: env_f64("WR_REFINE", 1.0),
-        ..Default::default()
+        mesh_refinement: env_f64("WR_REFINE", base.mesh_refinement),
+        ..base
     };
     let f_max = env_f64("WR_FMAX", 2400.0);
     let t0 = Instant::now();
@@ -69,6 +79,8 @@ fn default_model_modes_below_2400_hz() {
             Ok(f) => (2.0 * std::f64::consts::PI * f.parse::<f64>().expect("WR_FMIN in Hz")).powi(2),
             Err(_) => RealModeOptions::default().sigma_lo,
         },
+        block_size: env_f64("WR_BLOCK", 24.0) as usize,
+        slice_target: env_f64("WR_SLICE", 120.0) as usize,
         par: if std::env::var("WR_PAR").is_ok() {
             faer::Par::rayon(0)
         } else {

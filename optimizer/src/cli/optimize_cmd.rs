@@ -10,7 +10,8 @@ use wheelrail::adapters::ReducedStability;
 use wheelrail::fmu_model::FmuStability;
 use wheelrail::full_model::{rail_deflection_constraint, FullStability};
 use wheelrail::optimize::{
-    check_with_full_model, minimize_sqp, ModelCheck, OptimizationResult, Problem, SqpOptions,
+    check_with_full_model, minimize_sqp_with, IterationReport, ModelCheck, OptimizationResult, Problem,
+    SqpOptions,
 };
 use wheelrail::StabilityModel;
 use wheelrail_solver::analysis::deflection::rail_deflection_mm;
@@ -47,11 +48,10 @@ pub fn optimize(
         .into_iter()
         .collect();
     let stability = ReducedStability::new(reduced);
-    let mut result =
-        minimize_sqp(&stability, problem, &constraints, &SqpOptions::default()).map_err(CliError::failure)?;
-    for (i, f) in result.history.iter().enumerate() {
-        progress(&format!("iteration {i:>3}: objective {f:.6e}"));
-    }
+    let mut result = minimize_sqp_with(&stability, problem, &constraints, &SqpOptions::default(), &|r| {
+        progress(&iteration_line(r))
+    })
+    .map_err(CliError::failure)?;
     if full_check {
         progress("confirming the optimum with a full analysis per scenario");
         let full = FullStability::new(model.clone());
@@ -127,11 +127,10 @@ pub fn optimize_fmu(path: &Path, problem_file: Option<&Path>) -> Result<Optimiza
         model.version(),
         model.parameter_names().len()
     ));
-    let mut result =
-        minimize_sqp(&model, &problem, &[], &SqpOptions::default()).map_err(CliError::failure)?;
-    for (i, f) in result.history.iter().enumerate() {
-        progress(&format!("iteration {i:>3}: objective {f:.6e}"));
-    }
+    let mut result = minimize_sqp_with(&model, &problem, &[], &SqpOptions::default(), &|r| {
+        progress(&iteration_line(r))
+    })
+    .map_err(CliError::failure)?;
     result.full_model_check = Some(ModelCheck::Skipped {
         skipped: FMU_NOT_CHECKED.into(),
     });
@@ -199,6 +198,18 @@ pub fn run(args: OptimizeArgs) -> CliResult {
             .map_err(CliError::Failure)?;
     }
     Ok(())
+}
+
+/// One progress line per subproblem.
+fn iteration_line(r: &IterationReport) -> String {
+    format!(
+        "iteration {:>3}: objective {:.6e}, step {}, trust radius {:.3e}, {} evaluations",
+        r.iteration,
+        r.objective,
+        if r.accepted { "accepted" } else { "rejected" },
+        r.radius,
+        r.evaluations
+    )
 }
 
 /// Axis label of the objective of `r`.

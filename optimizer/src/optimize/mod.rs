@@ -19,7 +19,7 @@ pub use objective::{evaluate_point, Constraint, LinConstraint, Piece, PointEval}
 pub use problem::{ConstraintLimits, DesignVariable, ObjectiveKind, Problem, Scenario, NOMINAL_FASTENER};
 pub use problem_file::{ProblemError, DEFAULT_PROBLEM_TOML};
 pub use result::{FullModelCheck, ModelCheck, OptimizationResult, PointReport, WorstMode};
-pub use sqp::{minimize_sqp, OptimizeError, SqpOptions};
+pub use sqp::{minimize_sqp, minimize_sqp_with, IterationReport, OptimizeError, SqpOptions};
 
 use crate::model::{ModelEvalError, StabilityModel};
 

@@ -100,12 +100,38 @@ fn active_cuts(p: &PointEval, radius: f64, tau: f64) -> (Vec<usize>, Vec<Cut>) {
         .unzip()
 }
 
+/// What [`minimize_sqp_with`] reports after each subproblem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IterationReport {
+    /// Subproblems solved so far (1, 2, ...).
+    pub iteration: usize,
+    /// Worst-case objective at the current iterate.
+    pub objective: f64,
+    /// Trust-region radius for the next subproblem (unit variables).
+    pub radius: f64,
+    /// Whether this subproblem's step was accepted.
+    pub accepted: bool,
+    /// Model evaluations so far.
+    pub evaluations: usize,
+}
+
 /// Minimizes the worst case of `problem` on `model` from the problem's initial point.
 pub fn minimize_sqp(
     model: &dyn StabilityModel,
     problem: &Problem,
     constraints: &[Constraint],
     opts: &SqpOptions,
+) -> Result<OptimizationResult, OptimizeError> {
+    minimize_sqp_with(model, problem, constraints, opts, &|_| {})
+}
+
+/// [`minimize_sqp`] calling `on_iteration` after every subproblem whose step was evaluated.
+pub fn minimize_sqp_with(
+    model: &dyn StabilityModel,
+    problem: &Problem,
+    constraints: &[Constraint],
+    opts: &SqpOptions,
+    on_iteration: &dyn Fn(&IterationReport),
 ) -> Result<OptimizationResult, OptimizeError> {
     problem.check_names(&model.parameter_names())?;
     let start = model.evaluations();
@@ -166,7 +192,8 @@ pub fn minimize_sqp(
         let trial = evaluate_point(model, problem, constraints, &z_new, true, opts.fd_step)?;
         let ratio = (phi - trial.merit(opts.penalty)) / pred;
         let dn = norm_inf(&step.d);
-        if ratio >= opts.eta {
+        let accepted = ratio >= opts.eta;
+        if accepted {
             if opts.bfgs {
                 let w: Vec<(usize, f64)> = active
                     .iter()
@@ -187,6 +214,13 @@ pub fn minimize_sqp(
             radius = 0.5 * dn.min(radius);
             add_trial_cuts(&mut bundle, &cur, &trial, &step.d, radius, opts.active_abs);
         }
+        on_iteration(&IterationReport {
+            iteration: iterations,
+            objective: cur.objective,
+            radius,
+            accepted,
+            evaluations: model.evaluations() - start,
+        });
         if radius < opts.radius_min {
             stop = "trust region below radius_min";
             converged = true;
