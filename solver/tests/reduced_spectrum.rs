@@ -1,7 +1,7 @@
 //! The eigen-solve behind `ReducedModel::evaluate` and the FMU's `Simulator::prepare` on a real
 //! reduced model (slow suite): the short track with lateral sliding, whose basis holds static
-//! corrections (a reduced mass that is not the identity). At every point (among them one at
-//! which the former solve on $M^{-1}K$ did not finish in minutes) each mode in the band solves
+//! corrections (a reduced mass that is not the identity). At every point (among them two at
+//! which a former eigen-solve did not finish in minutes) each mode in the band solves
 //! the quadratic problem to a backward error below 1e-6 and no larger than that of the QEP
 //! solver of `evaluate_detailed`, whose eigenvalues both paths reproduce. Prints the time per
 //! point: `cargo test --release -p wheelrail-solver --test reduced_spectrum -- --ignored --nocapture`
@@ -50,6 +50,12 @@ fn reduced_eigen_solve_converges_with_small_backward_error() {
     stalled.K_RL = 36968782.04549464;
     stalled.C_RV = 5000.003152262735;
     stalled.C_RL = 7689.527837189912;
+    points.push(stalled.clone());
+    // Where faer's multishift QR stalled on the congruent form (see `stability::evd_params`).
+    stalled.K_RV = 50346293.6167868;
+    stalled.K_RL = 16906119.487513937;
+    stalled.C_RV = 7393.7853490767;
+    stalled.C_RL = 7689.5139406060125;
     points.push(stalled);
     for (mu, k, c) in [
         (0.0, 1.0, 1.0),

@@ -12,10 +12,12 @@
 //! iteration converges in a few sweeps per eigenvalue (`stability::qep` solves the same matrix).
 //! The plain $M^{-1}K$ of a basis that is not $M$-orthonormal (static corrections) is far from
 //! normal, and on it the iteration can need tens of thousands of sweeps.
+//! The Schur form is computed with the iteration of [`evd_params`].
 //! Right vectors: $v = S\tilde v$; left vectors ($w^H A = \lambda w^H$): $w = S^{-\top}\tilde w$;
 //! eigenvalues $\lambda = \omega_0\tilde\lambda$ (rad/s).
 
 use super::ReducedError;
+use crate::stability::evd_params;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{evd_real, evd_scratch, ComputeEigenvectors};
 use faer::linalg::triangular_solve::{solve_lower_triangular_in_place, solve_upper_triangular_in_place};
@@ -76,7 +78,7 @@ pub(crate) fn state_eigen(
     let mut ul = Mat::<f64>::zeros(if want_left { ns } else { 0 }, if want_left { ns } else { 0 });
     let yes = ComputeEigenvectors::Yes;
     let left_flag = if want_left { yes } else { ComputeEigenvectors::No };
-    let scratch = evd_scratch::<f64>(ns, left_flag, yes, Par::Seq, Default::default());
+    let scratch = evd_scratch::<f64>(ns, left_flag, yes, Par::Seq, evd_params(ns).into());
     let mut buf = MemBuffer::try_new(scratch)
         .map_err(|_| ReducedError::Eigen("out of memory for the eigen-solve".into()))?;
     evd_real(
@@ -87,7 +89,7 @@ pub(crate) fn state_eigen(
         Some(ur.as_mut()),
         Par::Seq,
         MemStack::new(&mut buf),
-        Default::default(),
+        evd_params(ns).into(),
     )
     .map_err(|e| ReducedError::Eigen(format!("{e:?}")))?;
     // Back to the state coordinates (real linear maps, applied to the real Schur-form columns).

@@ -7,7 +7,7 @@
 //! $$A = \begin{bmatrix} 0 & I \\ -\tilde K/\omega_0^2 & -\tilde C/\omega_0 \end{bmatrix},\qquad
 //! A\begin{bmatrix} z \\ \mu z\end{bmatrix} = \mu \begin{bmatrix} z \\ \mu z\end{bmatrix},$$
 //!
-//! solved by faer's real Schur-based `evd_real` with left and right vectors (not the QZ
+//! solved by faer's real Schur-based `evd_real` (iteration: [`evd_params`]) with left and right vectors (not the QZ
 //! algorithm, which stalls above m ≈ 520). The left vector of $A$ is $[w_1; w_2]$ with
 //! $w_2^H(\mu^2 + \mu\tilde C/\omega_0 + \tilde K/\omega_0^2) = 0$. Back-transformation: $x = L^{-\top}z$,
 //! $y = L^{-\top}w_2$. Normalization: $\|x\|_2 = 1$ and $y^H(2\lambda M + C)x = 1$. Condition
@@ -17,7 +17,7 @@
 
 use super::StabilityError;
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::linalg::evd::{evd_real, evd_scratch, ComputeEigenvectors};
+use faer::linalg::evd::{evd_real, evd_scratch, ComputeEigenvectors, EvdParams};
 use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
 use faer::{c64, Col, Mat, MatRef, Par, Side};
 
@@ -88,6 +88,24 @@ pub(crate) fn dot_h(u: &Col<c64>, v: &Col<c64>) -> c64 {
     s
 }
 
+/// Largest matrix whose real Schur form is computed by the unblocked double-shift QR.
+pub const UNBLOCKED_SCHUR_MAX: usize = 1600;
+
+/// Eigen-decomposition parameters for a dense matrix of dimension `dim`: up to
+/// [`UNBLOCKED_SCHUR_MAX`] the unblocked double-shift QR (LAPACK's `lahqr`), whose work is bounded
+/// (it stops with an error after 30·max(10, dim) iterations of O(dim²) each); above, faer's
+/// default multishift QR with aggressive early deflation, about 3–4 times faster. On companion
+/// matrices of reduced wheel–rail models (dimension ≈ 700) the multishift iteration was seen to
+/// stall at isolated parameter points for tens of minutes, which a repeated evaluation inside an
+/// FMU or an optimizer cannot afford.
+pub fn evd_params(dim: usize) -> EvdParams {
+    let mut p = <EvdParams as faer::Auto<f64>>::auto();
+    if dim <= UNBLOCKED_SCHUR_MAX {
+        p.schur.blocking_threshold = dim + 1;
+    }
+    p
+}
+
 /// All eigentriples of the quadratic problem (see the module docs).
 pub fn solve_qep(
     m: MatRef<'_, f64>,
@@ -134,7 +152,7 @@ pub fn solve_qep(
         ComputeEigenvectors::Yes,
         ComputeEigenvectors::Yes,
         par,
-        Default::default(),
+        evd_params(big).into(),
     );
     let mut mem = MemBuffer::try_new(scratch).map_err(|_| StabilityError::NoConvergence)?;
     evd_real(
@@ -145,7 +163,7 @@ pub fn solve_qep(
         Some(ur.as_mut()),
         par,
         MemStack::new(&mut mem),
-        Default::default(),
+        evd_params(big).into(),
     )
     .map_err(|_| StabilityError::NoConvergence)?;
     let (nm, nc, nk) = (m.norm_l2(), c.norm_l2(), k.norm_l2());
