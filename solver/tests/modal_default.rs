@@ -6,7 +6,7 @@
 //! below `WR_FMAX` Hz (default 2400) with the Sturm proof, residual tolerance `WR_TOL`
 //! (default 1e-6: rounding in $K\varphi$ alone gives relative residuals ≈ 1.5e-8 on this mesh). `WR_REFINE` sets `mesh_refinement`
 //! (default 1), `WR_MODEL` a model file instead of the default model, `WR_BLOCK` the Lanczos
-//! block size (default 24), `WR_SLICE` the target modes per slice (default 120). Prints one
+//! block size (default 8), `WR_SLICE` the target modes per slice (default 120). Prints one
 //! table: DOF, nnz, peak RSS and time per stage.
 
 use std::time::Instant;
@@ -79,7 +79,7 @@ fn default_model_modes_below_2400_hz() {
             Ok(f) => (2.0 * std::f64::consts::PI * f.parse::<f64>().expect("WR_FMIN in Hz")).powi(2),
             Err(_) => RealModeOptions::default().sigma_lo,
         },
-        block_size: env_f64("WR_BLOCK", 24.0) as usize,
+        block_size: env_f64("WR_BLOCK", 8.0) as usize,
         slice_target: env_f64("WR_SLICE", 120.0) as usize,
         par: if std::env::var("WR_PAR").is_ok() {
             faer::Par::rayon(0)

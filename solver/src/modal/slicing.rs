@@ -28,7 +28,9 @@ pub struct RealModeOptions<'a> {
     pub sigma_lo: f64,
     /// Relative residual tolerance (see [`super::lanczos`]). Default 1e-6: on the default mesh round-off in Kφ alone leaves ≈1.5e-8, and for a symmetric pencil the eigenvalue error is of the order of the squared residual.
     pub tol: f64,
-    /// Lanczos block size. Default 24.
+    /// Lanczos block size. Default 8: against 24, all modes below 2400 Hz of the short track in
+    /// 10.8 s instead of 19.3 s and of the default model in 571 s instead of 647 s (fewer solves
+    /// and less orthogonalization for slightly more restarts).
     pub block_size: usize,
     /// Target number of modes per slice. Default 120.
     pub slice_target: usize,
@@ -45,7 +47,7 @@ impl Default for RealModeOptions<'_> {
             count: None,
             sigma_lo: -(2.0 * PI).powi(2),
             tol: 1e-6,
-            block_size: 24,
+            block_size: 8,
             slice_target: 120,
             par: Par::Seq,
             progress: None,
