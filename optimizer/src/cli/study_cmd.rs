@@ -105,15 +105,21 @@ fn analysis_table(r: &AnalysisReport) -> String {
     s
 }
 
-fn run_figure(model: &ReducedStability, fig: &Figure, out: &Path) -> Result<Sweep, CliError> {
+/// The figure's range around the nominal value, clipped to the reduced model's box (the whole
+/// box range when the nominal value is 0, e.g. μ = 0).
+fn figure_range(model: &ReducedStability, fig: &Figure) -> (f64, f64) {
     let nominal = model.model.nominal.get(fig.param).unwrap_or(1.0);
-    let axis = Axis::new(
-        fig.param,
-        nominal * fig.from_factor,
-        nominal * fig.to_factor,
-        FIGURE_STEPS,
-        fig.log,
-    );
+    let wanted = (nominal * fig.from_factor, nominal * fig.to_factor);
+    match model.model.param_box.range(fig.param) {
+        Some([lo, hi]) if nominal <= 0.0 => (lo, hi),
+        Some([lo, hi]) => (wanted.0.max(lo), wanted.1.min(hi)),
+        None => wanted,
+    }
+}
+
+fn run_figure(model: &ReducedStability, fig: &Figure, out: &Path) -> Result<Sweep, CliError> {
+    let (from, to) = figure_range(model, fig);
+    let axis = Axis::new(fig.param, from, to, FIGURE_STEPS, fig.log);
     let opts = SweepOptions::default();
     let s = if fig.tie_lateral {
         let tied = TiedLateral { inner: model };
@@ -291,4 +297,34 @@ pub fn run(args: StudyArgs) -> CliResult {
     );
     say!("reduced-model evaluations: {}", stability.evaluations());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn figure(param: &str) -> &'static Figure {
+        FIGURES.iter().find(|f| f.param == param).expect("figure")
+    }
+
+    /// The figure ranges stay inside the reduced model's box whatever the nominal value.
+    #[test]
+    fn figure_ranges_are_clipped_to_the_box() {
+        let mut reduced = wheelrail_fmu::synthetic::reduced_model();
+        let mu_box = reduced.param_box.range("mu").expect("mu in the box");
+        // μ = 0.4: 0.25 × 0.4 to 2 × 0.4 = 0.8, the box's top.
+        let model = ReducedStability::new(reduced.clone());
+        assert_eq!(figure_range(&model, figure("mu")), (0.1, 0.8));
+        // μ = 0.6: 2 × 0.6 = 1.2 is clipped to 0.8.
+        reduced.nominal.mu = 0.6;
+        let model = ReducedStability::new(reduced.clone());
+        assert_eq!(figure_range(&model, figure("mu")), (0.15, mu_box[1]));
+        // μ = 0: the whole box.
+        reduced.nominal.mu = 0.0;
+        let model = ReducedStability::new(reduced.clone());
+        assert_eq!(figure_range(&model, figure("mu")), (mu_box[0], mu_box[1]));
+        // Stiffness: 0.2–10 × nominal is the box itself.
+        let k_box = reduced.param_box.range("K_RV").expect("K_RV in the box");
+        assert_eq!(figure_range(&model, figure("K_RV")), (k_box[0], k_box[1]));
+    }
 }
