@@ -1,6 +1,8 @@
 //! Times the FMU through the importer: instantiate + initialize, DoStep with constant inputs, and
-//! DoStep with μ changing every step, for the synthetic model of the given basis size (default 40).
-//! Run: `cargo run --release -p wheelrail-fmu --example fmu_timing -- [N]` after building the lib.
+//! DoStep with μ changing every step, for the synthetic model of the given basis size (default 40)
+//! or for a reduced-model file (`wheelrail reduce --out FILE.wrm`).
+//! Run: `cargo run --release -p wheelrail-fmu --example fmu_timing -- [N | FILE.wrm]` after
+//! building the lib.
 
 use std::time::Instant;
 use wheelrail_fmu::importer::fmi2::{Fmi2, Options};
@@ -8,7 +10,13 @@ use wheelrail_fmu::importer::unpack;
 use wheelrail_fmu::{build_fmu, FmiVersion};
 
 fn main() {
-    let n: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(40);
+    let arg = std::env::args().nth(1).unwrap_or_else(|| "40".into());
+    let reduced = if arg.ends_with(".wrm") {
+        wheelrail_solver::reduced::ReducedModel::load(std::path::Path::new(&arg)).expect("reduced-model file")
+    } else {
+        wheelrail_fmu::synthetic::reduced_model_of_size(arg.parse().expect("N or FILE.wrm"))
+    };
+    let n = reduced.size();
     let exe = std::env::current_exe().expect("own path");
     let lib = exe
         .parent()
@@ -21,7 +29,7 @@ fn main() {
     build_fmu(
         FmiVersion::V2,
         None,
-        &wheelrail_fmu::synthetic::reduced_model_of_size(n),
+        &reduced,
         &lib,
         &fmu,
     )
@@ -37,7 +45,7 @@ fn main() {
     inst.enter_initialization_mode();
     assert_eq!(inst.exit_initialization_mode(), 0);
     let t_init = t0.elapsed();
-    let (h, steps) = (1e-3, 200);
+    let (h, steps) = (1e-4, 200);
     let mut t = 0.0;
     assert_eq!(inst.do_step(t, h), 0);
     t += h;
@@ -48,12 +56,13 @@ fn main() {
     }
     let constant = s.elapsed() / steps;
     let s = Instant::now();
-    for k in 0..50 {
+    let changes = if n > 200 { 10 } else { 50 };
+    for k in 0..changes {
         inst.set_real("mu", 0.3 + 0.001 * k as f64).expect("mu");
         assert_eq!(inst.do_step(t, h), 0);
         t += h;
     }
-    let changing = s.elapsed() / 50;
+    let changing = s.elapsed() / changes;
     println!("N = {n} (state 2N = {})", 2 * n);
     println!("instantiate: {t_inst:?}; instantiate + initialize: {t_init:?}");
     println!("DoStep, constant inputs: {constant:?}");
