@@ -26,14 +26,7 @@ fn main() {
     let dir = std::env::temp_dir().join(format!("wheelrail-fmu-timing-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let fmu = dir.join("t.fmu");
-    build_fmu(
-        FmiVersion::V2,
-        None,
-        &reduced,
-        &lib,
-        &fmu,
-    )
-    .expect("build");
+    build_fmu(FmiVersion::V2, None, &reduced, &lib, &fmu).expect("build");
     let d = unpack(&fmu, &dir.join("x")).expect("unpack");
     let f = Fmi2::load(&dir.join("x"), d).expect("load");
     let t0 = Instant::now();
