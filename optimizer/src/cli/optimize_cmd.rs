@@ -3,7 +3,7 @@
 
 use super::args::OptimizeArgs;
 use super::output::{progress_printer, write_json};
-use super::reduced_source::obtain_reduced;
+use super::reduced_source::{obtain_reduced, Probe};
 use super::{CliError, CliResult};
 use std::path::Path;
 use wheelrail::adapters::ReducedStability;
@@ -175,14 +175,17 @@ pub fn run(args: OptimizeArgs) -> CliResult {
         Some(fmu) => optimize_fmu(fmu, args.problem.as_deref())?,
         None => {
             let problem = load_problem(args.problem.as_deref())?;
-            let mut probes: Vec<(&str, f64, &str)> = Vec::new();
+            let labels: Vec<String> = (1..=problem.scenarios.len())
+                .map(|i| format!("scenario {i}"))
+                .collect();
+            let mut probes: Vec<Probe<'_>> = Vec::new();
             for d in &problem.design {
-                probes.push((d.name.as_str(), d.lower, "a design variable's lower bound"));
-                probes.push((d.name.as_str(), d.upper, "a design variable's upper bound"));
+                probes.push(("design", d.name.as_str(), d.lower, "lower bound"));
+                probes.push(("design", d.name.as_str(), d.upper, "upper bound"));
             }
-            for s in &problem.scenarios {
+            for (s, label) in problem.scenarios.iter().zip(&labels) {
                 for (name, value) in &s.overrides {
-                    probes.push((name.as_str(), *value, "a scenario"));
+                    probes.push((label.as_str(), name.as_str(), *value, label.as_str()));
                 }
             }
             let (model, reduced) = obtain_reduced(&args.source, args.reduced.as_deref(), &probes)?;

@@ -23,12 +23,16 @@ pub fn build_reduced(model: &Model) -> Result<(ModelAnalysis, ReducedModel), Cli
     Ok((analysis, reduced))
 }
 
+/// A parameter value a command will evaluate: where the name came from (`--param`, a scenario),
+/// the name, the value and where the value came from (`--from`, a lower bound).
+pub type Probe<'a> = (&'a str, &'a str, f64, &'a str);
+
 /// The reduced model from `--reduced FILE` or, without it, built from the model (slow), after
 /// [`check_probes`] of the values the command will evaluate.
 pub fn obtain_reduced(
     source: &ModelSource,
     file: Option<&Path>,
-    probes: &[(&str, f64, &str)],
+    probes: &[Probe<'_>],
 ) -> Result<(Model, ReducedModel), CliError> {
     let model = load_model(source)?;
     match file {
@@ -47,19 +51,19 @@ pub fn obtain_reduced(
     }
 }
 
-/// Refuses, before any analysis, parameter values a command will evaluate (`probes`: name, value
-/// and the option that gave it) that are unknown or outside the box of the reduced model, read
+/// Refuses, before any analysis, parameter values a command will evaluate that are unknown or
+/// outside the box of the reduced model, read
 /// from `--reduced` or the one a full analysis of `model` will build (known from assembly alone).
 pub fn check_probes(
     model: &Model,
     reduced: Option<&ReducedModel>,
-    probes: &[(&str, f64, &str)],
+    probes: &[Probe<'_>],
 ) -> Result<(), CliError> {
-    for (name, _, _) in probes {
+    for (name_from, name, _, _) in probes {
         if wheelrail_solver::model::spec(name).is_none() {
             let known: Vec<&str> = wheelrail_solver::model::SPECS.iter().map(|s| s.name).collect();
             return Err(CliError::Input(format!(
-                "unknown parameter `{name}`; parameters: {}",
+                "{name_from}: unknown parameter `{name}`; parameters: {}",
                 known.join(", ")
             )));
         }
@@ -75,7 +79,7 @@ pub fn check_probes(
             (ParamBox::for_system(&system, &model.params), model.params.clone())
         }
     };
-    for (name, value, option) in probes {
+    for (_, name, value, option) in probes {
         let mut at = model.clone();
         at.set(name, *value)
             .map_err(|e| CliError::Input(format!("{option} {value}: {e}")))?;

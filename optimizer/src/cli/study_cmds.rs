@@ -4,7 +4,7 @@
 use super::args::{ReduceArgs, SweepArgs, ThresholdArgs};
 use super::model_cmd::load_model;
 use super::output::write_json;
-use super::reduced_source::{build_reduced, obtain_reduced, overrides};
+use super::reduced_source::{build_reduced, obtain_reduced, overrides, Probe};
 use super::{CliError, CliResult};
 use wheelrail::adapters::{MatricesStability, ReducedStability};
 use wheelrail::model::StabilityModel;
@@ -38,7 +38,7 @@ fn model_for(
     matrices: Option<&std::path::Path>,
     reduced: Option<&std::path::Path>,
     band: Option<&str>,
-    probes: &[(&str, f64, &str)],
+    probes: &[Probe<'_>],
 ) -> Result<ModelAndBase, CliError> {
     if let Some(dir) = matrices {
         let mut model = load_model(source)?;
@@ -67,7 +67,10 @@ pub fn threshold(args: ThresholdArgs) -> CliResult {
         args.matrices.as_deref(),
         args.reduced.as_deref(),
         args.band.as_deref(),
-        &[(&args.param, from, "--from"), (&args.param, to, "--to")],
+        &[
+            ("--param", &args.param, from, "--from"),
+            ("--param", &args.param, to, "--to"),
+        ],
     )?;
     let opts = ThresholdOptions {
         rel_tol: 1e-5,
@@ -100,13 +103,13 @@ pub fn sweep_cmd(args: SweepArgs) -> CliResult {
             args.steps
         )));
     }
-    let mut probes = vec![
-        (args.param.as_str(), args.from, "--from"),
-        (args.param.as_str(), args.to, "--to"),
+    let mut probes: Vec<Probe<'_>> = vec![
+        ("--param", args.param.as_str(), args.from, "--from"),
+        ("--param", args.param.as_str(), args.to, "--to"),
     ];
     if let (Some(p2), Some(a), Some(b)) = (&args.param2, args.from2, args.to2) {
-        probes.push((p2.as_str(), a, "--from2"));
-        probes.push((p2.as_str(), b, "--to2"));
+        probes.push(("--param2", p2.as_str(), a, "--from2"));
+        probes.push(("--param2", p2.as_str(), b, "--to2"));
     }
     let (model, base) = model_for(&args.source, None, args.reduced.as_deref(), None, &probes)?;
     let axis = Axis::new(&args.param, args.from, args.to, args.steps, args.log);
