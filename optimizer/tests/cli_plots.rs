@@ -95,3 +95,31 @@ fn optimization_history_has_one_marker_per_iteration() {
     let text = std::fs::read_to_string(&svg).unwrap();
     assert_eq!(text.matches("<circle").count(), history);
 }
+
+/// A reduced model built for another model file (here a 12 m track) is swept without `--model`:
+/// the values are checked at the reduced model's own nominal point, not at the default model's.
+#[test]
+fn sweep_of_a_reduced_model_of_another_track_needs_no_model_file() {
+    let dir = temp_dir();
+    let path = dir.join("short.wrm");
+    let mut reduced = wheelrail_fmu::synthetic::reduced_model();
+    reduced.nominal.rail_length = 12.0;
+    reduced.save(&path).expect("save");
+    let csv = dir.join("mu.csv");
+    wheelrail(&[
+        "sweep",
+        "--reduced",
+        path.to_str().unwrap(),
+        "--param",
+        "mu",
+        "--from",
+        "0.1",
+        "--to",
+        "0.4",
+        "--steps",
+        "2",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 3);
+}

@@ -39,11 +39,11 @@ pub fn obtain_reduced(
         Some(path) => {
             let reduced =
                 ReducedModel::load(path).map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
-            check_probes(&model, Some(&reduced), probes)?;
+            check_probes(&model, source, Some(&reduced), probes)?;
             Ok((model, reduced))
         }
         None => {
-            check_probes(&model, None, probes)?;
+            check_probes(&model, source, None, probes)?;
             eprintln!("no --reduced FILE given: building the reduced model from a full analysis (`wheelrail reduce --out FILE` saves one)");
             let (_, reduced) = build_reduced(&model)?;
             Ok((model, reduced))
@@ -52,10 +52,12 @@ pub fn obtain_reduced(
 }
 
 /// Refuses, before any analysis, parameter values a command will evaluate that are unknown or
-/// outside the box of the reduced model, read
-/// from `--reduced` or the one a full analysis of `model` will build (known from assembly alone).
+/// outside the box of the reduced model, read from `--reduced` or the one a full analysis of
+/// `model` will build (known from assembly alone). Each value is checked where the command
+/// evaluates it: at the reduced model's nominal point with the `--set` overrides of `source`.
 pub fn check_probes(
     model: &Model,
+    source: &ModelSource,
     reduced: Option<&ReducedModel>,
     probes: &[Probe<'_>],
 ) -> Result<(), CliError> {
@@ -79,8 +81,15 @@ pub fn check_probes(
             (ParamBox::for_system(&system, &model.params), model.params.clone())
         }
     };
+    let sets = overrides(model, source);
     for (_, name, value, option) in probes {
-        let mut at = model.clone();
+        let mut at = Model {
+            params: nominal.clone(),
+        };
+        for (n, v) in &sets {
+            at.set(n, *v)
+                .map_err(|e| CliError::Input(format!("--set {n}={v}: {e}")))?;
+        }
         at.set(name, *value)
             .map_err(|e| CliError::Input(format!("{option} {value}: {e}")))?;
         param_box.check(&at.params, &nominal).map_err(|e| {
