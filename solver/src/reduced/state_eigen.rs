@@ -8,11 +8,11 @@
 //! \qquad \tilde K = L^\top M^{-1}K L^{-\top} = L^{-1} K L^{-\top},$$
 //!
 //! (likewise $\tilde C$), $\omega_0 = (\|\tilde K\|_F/\sqrt N)^{1/2}$: the blocks are of order one
-//! and the frictionless part of $\tilde K$ is symmetric, the form in which the real Schur
-//! iteration converges in a few sweeps per eigenvalue (`stability::qep` solves the same matrix).
-//! The plain $M^{-1}K$ of a basis that is not $M$-orthonormal (static corrections) is far from
-//! normal, and on it the iteration can need tens of thousands of sweeps.
-//! The Schur form is computed with the iteration of [`evd_params`].
+//! and the frictionless part of $\tilde K$ is symmetric (`stability::qep` solves the same
+//! matrix). The plain $M^{-1}K$ of a basis that is not $M$-orthonormal (static corrections) is
+//! far from normal; on it faer's multishift QR stalled at a point of the short-track model where
+//! this form did not. It stalled on this form too at another point, so the Schur form is computed
+//! with the iteration of [`evd_params`] (bounded work up to dimension 1 600).
 //! Right vectors: $v = S\tilde v$; left vectors ($w^H A = \lambda w^H$): $w = S^{-\top}\tilde w$;
 //! eigenvalues $\lambda = \omega_0\tilde\lambda$ (rad/s).
 
