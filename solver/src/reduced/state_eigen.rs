@@ -144,14 +144,39 @@ fn complex_columns(u: &Mat<f64>, si: &faer::diag::Diag<f64>) -> Mat<Complex64> {
     out
 }
 
-/// Lower Cholesky factor of the symmetric part of `m` (the reduced mass).
+/// Lower Cholesky factor of the symmetric part of `m` (the reduced mass), single-threaded: the
+/// high-level `Mat::llt` runs on faer's global parallelism, whose thread pool would outlive an FMU
+/// instance and keep its library from being unloaded.
 pub(crate) fn mass_factor(m: MatRef<'_, f64>) -> Result<Mat<f64>, ReducedError> {
+    use faer::linalg::cholesky::llt::factor::{
+        cholesky_in_place, cholesky_in_place_scratch, LltRegularization,
+    };
     let n = m.nrows();
-    let sym = Mat::from_fn(n, n, |i, j| 0.5 * (m[(i, j)] + m[(j, i)]));
-    let llt = sym
-        .llt(faer::Side::Lower)
-        .map_err(|_| ReducedError::SingularMass)?;
-    Ok(llt.L().to_owned())
+    let mut l = Mat::from_fn(n, n, |i, j| {
+        if i >= j {
+            0.5 * (m[(i, j)] + m[(j, i)])
+        } else {
+            0.0
+        }
+    });
+    let scratch = cholesky_in_place_scratch::<f64>(n, Par::Seq, Default::default());
+    let mut buf = MemBuffer::try_new(scratch)
+        .map_err(|_| ReducedError::Eigen("out of memory for the mass factor".into()))?;
+    cholesky_in_place(
+        l.as_mut(),
+        LltRegularization::default(),
+        Par::Seq,
+        MemStack::new(&mut buf),
+        Default::default(),
+    )
+    .map_err(|_| ReducedError::SingularMass)?;
+    // Only the lower triangle holds L.
+    for j in 1..n {
+        for i in 0..j {
+            l[(i, j)] = 0.0;
+        }
+    }
+    Ok(l)
 }
 
 #[cfg(test)]
