@@ -17,7 +17,7 @@
 //! eigenvalues $\lambda = \omega_0\tilde\lambda$ (rad/s).
 
 use super::ReducedError;
-use crate::stability::evd_params;
+use crate::stability::{evd_params, qep::scaled_companion};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{evd_real, evd_scratch, ComputeEigenvectors};
 use faer::linalg::triangular_solve::{solve_lower_triangular_in_place, solve_upper_triangular_in_place};
@@ -56,20 +56,7 @@ pub(crate) fn state_eigen(
     };
     let kt = congruent(0);
     let ct = congruent(n);
-    let w0 = {
-        let f = kt.norm_l2() / (n.max(1) as f64).sqrt();
-        if f > 0.0 && f.is_finite() {
-            f.sqrt()
-        } else {
-            1.0
-        }
-    };
-    let scaled = Mat::from_fn(ns, ns, |i, j| match (i < n, j < n) {
-        (true, true) => 0.0,
-        (true, false) => f64::from(u8::from(j - n == i)),
-        (false, true) => -kt[(i - n, j)] / (w0 * w0),
-        (false, false) => -ct[(i - n, j - n)] / w0,
-    });
+    let (scaled, w0) = scaled_companion(&kt, &ct);
     let (mut sr, mut si) = (
         faer::diag::Diag::<f64>::zeros(ns),
         faer::diag::Diag::<f64>::zeros(ns),

@@ -88,6 +88,28 @@ pub(crate) fn dot_h(u: &Col<c64>, v: &Col<c64>) -> c64 {
     s
 }
 
+/// The time-scaled companion matrix $\begin{bmatrix}0 & I\\ -\tilde K/\omega_0^2 & -\tilde C/\omega_0\end{bmatrix}$
+/// of the congruent $\tilde K$, $\tilde C$ (N × N) and its $\omega_0 = (\|\tilde K\|_F/\sqrt N)^{1/2}$
+/// (1 when that is zero or not finite).
+pub(crate) fn scaled_companion(kt: &Mat<f64>, ct: &Mat<f64>) -> (Mat<f64>, f64) {
+    let n = kt.nrows();
+    let w0 = {
+        let f = kt.norm_l2() / (n.max(1) as f64).sqrt();
+        if f > 0.0 && f.is_finite() {
+            f.sqrt()
+        } else {
+            1.0
+        }
+    };
+    let a = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => 0.0,
+        (true, false) => f64::from(u8::from(j - n == i)),
+        (false, true) => -kt[(i - n, j)] / (w0 * w0),
+        (false, false) => -ct[(i - n, j - n)] / w0,
+    });
+    (a, w0)
+}
+
 /// Largest matrix whose real Schur form is computed by the unblocked double-shift QR.
 pub const UNBLOCKED_SCHUR_MAX: usize = 1600;
 
@@ -126,21 +148,8 @@ pub fn solve_qep(
     let l = llt.L();
     let kt = congruence(l, k);
     let ct = congruence(l, c);
-    let w0 = {
-        let f = kt.norm_l2() / (n as f64).sqrt();
-        if f > 0.0 && f.is_finite() {
-            f.sqrt()
-        } else {
-            1.0
-        }
-    };
+    let (a, w0) = scaled_companion(&kt, &ct);
     let big = 2 * n;
-    let a = Mat::from_fn(big, big, |i, j| match (i < n, j < n) {
-        (true, true) => 0.0,
-        (true, false) => f64::from(u8::from(j - n == i)),
-        (false, true) => -kt[(i - n, j)] / (w0 * w0),
-        (false, false) => -ct[(i - n, j - n)] / w0,
-    });
     let (mut sr, mut si) = (
         faer::diag::Diag::<f64>::zeros(big),
         faer::diag::Diag::<f64>::zeros(big),
