@@ -7,15 +7,28 @@ use wheelrail_solver::modal::{dense_generalized_symmetric, real_modes, Csc, Real
 /// Runs `real_modes` up to `w2_max` and checks every dense eigenvalue in [σ_lo, w2_max) is
 /// found to 1e-9 relative, M-orthonormality 1e-10, residuals ≤ tol, Sturm count = dense count.
 fn check_against_dense(k: &Csc, m: &Csc, w2_max: f64, target: usize, block: usize) -> usize {
+    check_against_dense_with(k, m, w2_max, target, block, faer::Par::Seq)
+}
+
+/// As [`check_against_dense`], with `par` (two threads: the slices are solved in two lanes).
+fn check_against_dense_with(
+    k: &Csc,
+    m: &Csc,
+    w2_max: f64,
+    target: usize,
+    block: usize,
+    par: faer::Par,
+) -> usize {
     let (dense, _) = dense_generalized_symmetric(k, m).unwrap();
     let f_max = w2_max.sqrt() / (2.0 * std::f64::consts::PI);
-    let msgs = std::cell::RefCell::new(Vec::new());
-    let cb = |s: &str| msgs.borrow_mut().push(s.to_string());
+    let msgs = std::sync::Mutex::new(Vec::new());
+    let cb = |s: &str| msgs.lock().expect("no panic while locked").push(s.to_string());
     let opts = RealModeOptions {
         f_max_hz: Some(f_max),
         slice_target: target,
         block_size: block,
         progress: Some(&cb),
+        par,
         ..Default::default()
     };
     let modes = real_modes(k, m, &opts).unwrap();
@@ -42,7 +55,7 @@ fn check_against_dense(k: &Csc, m: &Csc, w2_max: f64, target: usize, block: usiz
         modes.residuals
     );
     assert_eq!(
-        msgs.borrow().len(),
+        msgs.lock().expect("no panic while locked").len(),
         modes.stats.slices,
         "one progress message per slice"
     );
@@ -72,6 +85,22 @@ fn lattice_2d_matches_dense() {
     let (k, m) = lattice(&[50, 50], 10.0, 0.3, 2);
     let (dense, _) = dense_generalized_symmetric(&k, &m).unwrap();
     check_against_dense(&k, &m, 0.5 * (dense[199] + dense[200]), 60, 16);
+}
+
+#[test]
+fn two_lanes_find_every_mode_once() {
+    // Eight slices in two lanes of four: the lower lane may not accept modes of the upper one.
+    let (k, m) = lattice(&[2000], 10.0, 0.3, 5);
+    let (dense, _) = dense_generalized_symmetric(&k, &m).unwrap();
+    let found = check_against_dense_with(
+        &k,
+        &m,
+        0.5 * (dense[239] + dense[240]),
+        30,
+        8,
+        faer::Par::rayon(2),
+    );
+    assert_eq!(found, 240);
 }
 
 #[test]

@@ -5,10 +5,8 @@
 //! σ₀ < 0 so that the pencil is regular even with rigid-body modes; then M-orthogonalized
 //! against the modes and each other (twice), vectors that are (numerically) in the span dropped.
 
-use crate::modal::{Csc, ModalError, ShiftPencil, ShiftedFactor};
+use crate::modal::{tall, Csc, ModalError, ShiftPencil, ShiftedFactor};
 use crate::system::ContactPair;
-use faer::linalg::matmul::matmul;
-use faer::sparse::linalg::matmul::sparse_dense_matmul;
 use faer::{Accum, Mat, MatRef, Par};
 
 /// Unit-load right-hand sides at the contacts (n × 4·contacts: wheel/rail × normal/sliding).
@@ -26,9 +24,7 @@ pub fn contact_loads(n: usize, contacts: &[ContactPair]) -> Mat<f64> {
 }
 
 fn m_times(m: &Csc, x: MatRef<'_, f64>) -> Mat<f64> {
-    let mut y = Mat::<f64>::zeros(m.nrows(), x.ncols());
-    sparse_dense_matmul(y.as_mut(), Accum::Replace, m.as_ref(), x, 1.0, Par::rayon(0));
-    y
+    tall::sparse_mul(m, x, Par::rayon(0))
 }
 
 /// Appends to the M-orthonormal `modes` the static responses to `loads`, M-orthonormalized.
@@ -40,23 +36,15 @@ pub fn with_static_corrections(
     loads: MatRef<'_, f64>,
     sigma0: f64,
 ) -> Result<(Mat<f64>, usize), ModalError> {
-    let pencil = ShiftPencil::new(k, m, Par::rayon(0))?;
+    let pencil = ShiftPencil::new(k, m, Par::Seq)?;
     let factor = ShiftedFactor::new(&pencil, sigma0)?;
     let mut psi = loads.to_owned();
     factor.solve_in_place(psi.as_mut())?;
     let n = modes.nrows();
     for _ in 0..2 {
         let mpsi = m_times(m, psi.as_ref());
-        let mut coef = Mat::<f64>::zeros(modes.ncols(), psi.ncols());
-        matmul(
-            coef.as_mut(),
-            Accum::Replace,
-            modes.transpose(),
-            mpsi.as_ref(),
-            1.0,
-            Par::rayon(0),
-        );
-        matmul(
+        let coef = tall::tn(modes, mpsi.as_ref(), Par::rayon(0));
+        tall::nn(
             psi.as_mut(),
             Accum::Add,
             modes,

@@ -25,7 +25,7 @@ pub fn rail_load_pattern(system: &System) -> Mat<f64> {
 /// Largest downward deflection (mm) of the rail contact nodes under the wheel loads at `p`.
 pub fn rail_deflection_mm(system: &System, p: &Parameters) -> Result<f64, ModalError> {
     let k = evaluate(&system.stiffness, p).map_err(ModalError::Symbolic)?;
-    let pencil = ShiftPencil::new(&k, &system.mass, Par::rayon(0))?;
+    let pencil = ShiftPencil::new(&k, &system.mass, Par::Seq)?;
     // A tiny negative shift keeps the factorization regular; its effect is ~1e-12 relative.
     let factor = ShiftedFactor::new(&pencil, -1e-6)?;
     let mut u = rail_load_pattern(system);

@@ -13,12 +13,11 @@
 //! The result is the affine reduced model ([`ReducedModel`]): every matrix projected once.
 
 use super::coefficients::coefficient;
+use crate::modal::tall;
 use crate::model::Parameters;
 use crate::reduced::{ParamBox, ReducedModel};
 use crate::system::{Csc, System, CONTACT_STIFFNESS};
-use faer::linalg::matmul::matmul;
-use faer::sparse::linalg::matmul::sparse_dense_matmul;
-use faer::{Accum, Mat, MatRef, Par};
+use faer::{Mat, MatRef, Par};
 
 fn spring_projection(system: &System, basis: MatRef<'_, f64>, name: &str) -> Mat<f64> {
     let springs: Vec<_> = system
@@ -40,16 +39,7 @@ fn spring_projection(system: &System, basis: MatRef<'_, f64>, name: &str) -> Mat
             d[(row, j)] = w * (va - vb);
         }
     }
-    let mut p = Mat::<f64>::zeros(m, m);
-    matmul(
-        p.as_mut(),
-        Accum::Replace,
-        d.transpose(),
-        d.as_ref(),
-        1.0,
-        Par::rayon(0),
-    );
-    p
+    tall::tn(d.as_ref(), d.as_ref(), Par::rayon(0))
 }
 
 fn contact_rows(system: &System, basis: MatRef<'_, f64>) -> (Mat<f64>, Mat<f64>) {
@@ -70,15 +60,11 @@ fn contact_rows(system: &System, basis: MatRef<'_, f64>) -> (Mat<f64>, Mat<f64>)
 }
 
 fn gram(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
-    let mut p = Mat::<f64>::zeros(a.ncols(), b.ncols());
-    matmul(p.as_mut(), Accum::Replace, a.transpose(), b, 1.0, Par::rayon(0));
-    p
+    tall::tn(a, b, Par::rayon(0))
 }
 
 fn apply(a: &Csc, x: MatRef<'_, f64>) -> Mat<f64> {
-    let mut y = Mat::<f64>::zeros(a.nrows(), x.ncols());
-    sparse_dense_matmul(y.as_mut(), Accum::Replace, a.as_ref(), x, 1.0, Par::rayon(0));
-    y
+    tall::sparse_mul(a, x, Par::rayon(0))
 }
 
 /// Projects `system` onto `basis` = [Φ (first `omega2.len()` columns) | Ψ], where Φ are modes of

@@ -17,10 +17,9 @@
 //! are deflated from every new block. The environment variable `WR_MODAL_TRACE` prints one
 //! line per true-residual check (basis size, candidates, accepted, stage times) to stderr.
 
-use super::{Csc, ModalError, ShiftedFactor};
+use super::{tall, Csc, ModalError, ShiftedFactor};
 use faer::linalg::matmul::matmul;
 use faer::prelude::*;
-use faer::sparse::linalg::matmul::sparse_dense_matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
 use std::time::Instant;
 
@@ -83,9 +82,7 @@ impl Rng {
 
 /// $Y = A X$ for sparse $A$.
 pub(crate) fn spmm(a: &Csc, x: MatRef<'_, f64>, par: Par) -> Mat<f64> {
-    let mut y = Mat::zeros(a.nrows(), x.ncols());
-    sparse_dense_matmul(y.as_mut(), Accum::Replace, a.as_ref(), x, 1.0, par);
-    y
+    tall::sparse_mul(a, x, par)
 }
 
 /// An $M$-orthonormal set $V$ with its product $MV$ (so that $V^\top M W = (MV)^\top W$
@@ -103,9 +100,8 @@ fn project_out(w: &mut Mat<f64>, others: &[Basis<'_>], par: Par) -> Mat<f64> {
             if o.ncols() == 0 {
                 continue;
             }
-            let mut h = Mat::<f64>::zeros(o.ncols(), w.ncols());
-            matmul(h.as_mut(), Accum::Replace, mo.transpose(), w.as_ref(), 1.0, par);
-            matmul(w.as_mut(), Accum::Add, *o, h.as_ref(), -1.0, par);
+            let h = tall::tn(*mo, w.as_ref(), par);
+            tall::nn(w.as_mut(), Accum::Add, *o, h.as_ref(), -1.0, par);
             if idx == 0 {
                 h_acc += &h;
             }
@@ -136,26 +132,8 @@ fn orthonormalize(
             let (r2, mw) = orthonormalize_mgs(w, m, others, rng, par);
             return (&r2 * &r, mw);
         };
-        let mut wn = Mat::<f64>::zeros(w.nrows(), b);
-        matmul(
-            wn.as_mut(),
-            Accum::Replace,
-            w.as_ref(),
-            linv.transpose(),
-            1.0,
-            par,
-        );
-        *w = wn;
-        let mut mwn = Mat::<f64>::zeros(w.nrows(), b);
-        matmul(
-            mwn.as_mut(),
-            Accum::Replace,
-            mw.as_ref(),
-            linv.transpose(),
-            1.0,
-            par,
-        );
-        mw = mwn;
+        *w = tall::mul(w.as_ref(), linv.transpose(), par);
+        mw = tall::mul(mw.as_ref(), linv.transpose(), par);
         r = l.transpose() * &r;
     }
     // MW was updated linearly; one sparse product removes the drift before MW enters the basis.
@@ -167,8 +145,7 @@ fn orthonormalize(
 /// positive definite (pivot ratio below $10^{-6}$).
 fn chol_inverse(w: MatRef<'_, f64>, mw: MatRef<'_, f64>, par: Par) -> Option<(Mat<f64>, Mat<f64>)> {
     let b = w.ncols();
-    let mut g = Mat::<f64>::zeros(b, b);
-    matmul(g.as_mut(), Accum::Replace, w.transpose(), mw, 1.0, par);
+    let g = tall::tn(w, mw, par);
     let gs = Mat::from_fn(b, b, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
     let llt = gs.llt(Side::Lower).ok()?;
     let l = llt.L().to_owned();
@@ -285,31 +262,14 @@ pub(crate) fn triangular_m_orthonormalize(phi: &mut Mat<f64>, m: &Csc, par: Par)
         if start > 0 {
             let mb = spmm(m, blk.as_ref(), par);
             let prev = phi.subcols(0, start);
-            let mut h = Mat::<f64>::zeros(start, w);
-            matmul(
-                h.as_mut(),
-                Accum::Replace,
-                prev.transpose(),
-                mb.as_ref(),
-                1.0,
-                par,
-            );
-            matmul(blk.as_mut(), Accum::Add, prev, h.as_ref(), -1.0, par);
+            let h = tall::tn(prev, mb.as_ref(), par);
+            tall::nn(blk.as_mut(), Accum::Add, prev, h.as_ref(), -1.0, par);
         }
         for _ in 0..2 {
             let mb = spmm(m, blk.as_ref(), par);
             match chol_inverse(blk.as_ref(), mb.as_ref(), par) {
                 Some((_, linv)) => {
-                    let mut nb = Mat::<f64>::zeros(blk.nrows(), w);
-                    matmul(
-                        nb.as_mut(),
-                        Accum::Replace,
-                        blk.as_ref(),
-                        linv.transpose(),
-                        1.0,
-                        par,
-                    );
-                    blk = nb;
+                    blk = tall::mul(blk.as_ref(), linv.transpose(), par);
                 }
                 None => {
                     let mut mb = mb;
@@ -485,22 +445,14 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
         if (cand_in >= task.need && out.blocks >= next_check) || give_up {
             let t0 = Instant::now();
             let sel = Mat::from_fn(q, cand.len(), |i, j| s[(i, cand[j])]);
-            let mut y = Mat::<f64>::zeros(n, cand.len());
-            matmul(
-                y.as_mut(),
-                Accum::Replace,
-                v.subcols(0, q),
-                sel.as_ref(),
-                1.0,
-                par,
-            );
+            let mut y = tall::mul(v.subcols(0, q), sel.as_ref(), par);
             // Purification z = T y / θ = y + W R s_last / θ (W: the next block): one more
             // application of T, for free, removes the high-frequency error of y, so that
             // Kz − ω²Mz = −M W R s_last / θ² is the recurrence residual itself.
             let sl = Mat::from_fn(b, cand.len(), |i, j| s[(q - b + i, cand[j])] / theta[cand[j]]);
             let mut c = Mat::<f64>::zeros(b, cand.len());
-            matmul(c.as_mut(), Accum::Replace, r.as_ref(), sl.as_ref(), 1.0, par);
-            matmul(y.as_mut(), Accum::Add, w.as_ref(), c.as_ref(), 1.0, par);
+            matmul(c.as_mut(), Accum::Replace, r.as_ref(), sl.as_ref(), 1.0, Par::Seq);
+            tall::nn(y.as_mut(), Accum::Add, w.as_ref(), c.as_ref(), 1.0, par);
             let my = spmm(task.m, y.as_ref(), par);
             for j in 0..y.ncols() {
                 let nrm = dot(y.col(j), my.col(j)).max(0.0).sqrt();
@@ -577,10 +529,9 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
                 .min(order.len());
             order.truncate(keep);
             let sk = Mat::from_fn(q, keep, |i, j| s[(i, order[j])]);
-            let mut y = Mat::<f64>::zeros(n, keep);
-            matmul(y.as_mut(), Accum::Replace, v.subcols(0, q), sk.as_ref(), 1.0, par);
+            let mut y = tall::mul(v.subcols(0, q), sk.as_ref(), par);
             v.subcols_mut(0, keep).copy_from(&y);
-            matmul(
+            tall::nn(
                 y.as_mut(),
                 Accum::Replace,
                 mv.subcols(0, q),
@@ -593,7 +544,7 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
             // Coupling of the kept vectors to the residual block: R · S_last,k.
             let mut c = Mat::<f64>::zeros(b, keep);
             let sl = Mat::from_fn(b, keep, |i, j| s[(q - b + i, order[j])]);
-            matmul(c.as_mut(), Accum::Replace, r.as_ref(), sl.as_ref(), 1.0, par);
+            matmul(c.as_mut(), Accum::Replace, r.as_ref(), sl.as_ref(), 1.0, Par::Seq);
             h.fill(0.0);
             for (j, &i) in order.iter().enumerate() {
                 h[(j, j)] = theta[i];

@@ -10,11 +10,13 @@
 //! * [`lanczos`]: shift-invert block Lanczos in the $M$ inner product.
 //! * [`slicing`]: spectrum slicing with inertia counts, the public [`real_modes`].
 //! * [`dense`]: a dense reference solver for tests and small problems.
+//! * [`tall`]: products of tall dense matrices, parallel over row blocks.
 
 pub mod dense;
 pub mod lanczos;
 pub mod ldlt;
 pub mod slicing;
+pub mod tall;
 
 pub use dense::dense_generalized_symmetric;
 pub use ldlt::{ShiftPencil, ShiftedFactor};

@@ -15,6 +15,7 @@ use super::{Csc, ModalError, ShiftPencil, ShiftedFactor};
 use faer::{Mat, Par};
 use std::collections::VecDeque;
 use std::f64::consts::PI;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// Options of [`real_modes`]. Shifts in rad²/s², frequencies in Hz.
@@ -37,7 +38,7 @@ pub struct RealModeOptions<'a> {
     /// Parallelism of factorizations, solves and dense kernels. Default `Par::Seq`.
     pub par: Par,
     /// Progress callback, one message per slice.
-    pub progress: Option<&'a dyn Fn(&str)>,
+    pub progress: Option<&'a (dyn Fn(&str) + Sync)>,
 }
 
 impl Default for RealModeOptions<'_> {
@@ -82,6 +83,22 @@ pub struct ModalStats {
     pub t_ritz: f64,
     /// Total time.
     pub t_total: f64,
+}
+
+impl ModalStats {
+    /// Adds the counters and times of a lane (wall-clock times of parallel lanes add up as CPU
+    /// time).
+    fn add(&mut self, o: &ModalStats) {
+        self.factorizations += o.factorizations;
+        self.solves += o.solves;
+        self.blocks += o.blocks;
+        self.slices += o.slices;
+        self.restarts += o.restarts;
+        self.t_factor += o.t_factor;
+        self.t_solve += o.t_solve;
+        self.t_orth += o.t_orth;
+        self.t_ritz += o.t_ritz;
+    }
 }
 
 /// Real modes, sorted by $\omega^2$.
@@ -192,7 +209,10 @@ pub fn real_modes(k: &Csc, m: &Csc, opts: &RealModeOptions<'_>) -> Result<RealMo
     let t_start = Instant::now();
     validate(k, m, opts)?;
     let t0 = Instant::now();
-    let pencil = ShiftPencil::new(k, m, opts.par)?;
+    // Sequential factorizations and solves: faer's parallel sparse LDLᵀ took twice as long on
+    // the default model (0.60 s against 0.29 s per factorization, 19 ms against 7.9 ms per
+    // right-hand side on 2 cores); the parallelism goes to the lanes instead.
+    let pencil = ShiftPencil::new(k, m, Par::Seq)?;
     let mut cx = Ctx {
         k,
         m,
@@ -219,7 +239,7 @@ pub fn real_modes(k: &Csc, m: &Csc, opts: &RealModeOptions<'_>) -> Result<RealMo
         });
     }
     let total = n_hi.saturating_sub(n_lo);
-    let mut work = initial_slices(
+    let work = initial_slices(
         &mut cx,
         Slice {
             a: lo,
@@ -229,52 +249,53 @@ pub fn real_modes(k: &Csc, m: &Csc, opts: &RealModeOptions<'_>) -> Result<RealMo
         },
     )?;
     let n = k.nrows();
-    // Every found mode is stored once, in one n × m matrix grown in place.
+    let lanes = split_lanes(work, opts.par.degree());
+    let done = AtomicUsize::new(0);
+    let lane_par = if lanes.len() > 1 { Par::Seq } else { opts.par };
+    let floor = cx.floor;
+    let run_lane = |slices: VecDeque<Slice>, lane_hi: f64| {
+        let mut lane = Ctx {
+            k,
+            m,
+            pencil: &pencil,
+            opts,
+            stats: ModalStats::default(),
+            floor,
+        };
+        let found = solve_lane(&mut lane, slices, lane_hi, lane_par, (&done, total, t_start));
+        (found, lane.stats)
+    };
+    let results: Vec<_> = if lanes.len() == 1 {
+        lanes.into_iter().map(|(sl, hi)| run_lane(sl, hi)).collect()
+    } else {
+        let run_lane = &run_lane;
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = lanes
+                .into_iter()
+                .map(|(sl, hi)| scope.spawn(move || run_lane(sl, hi)))
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("a lane of the real-mode solver panicked"))
+                .collect()
+        })
+    };
+    // Every found mode is stored once, in one n × m matrix.
     let mut found = Found {
-        phi: Mat::with_capacity(n, total + opts.block_size),
+        phi: Mat::with_capacity(n, total),
         omega2: Vec::with_capacity(total),
         residual: Vec::with_capacity(total),
     };
     found.phi.resize_with(n, 0, |_, _| 0.0);
-    let mut done = 0usize;
-    while let Some(s) = work.pop_front() {
-        let c = s.nb.saturating_sub(s.na);
-        if c == 0 {
-            continue;
-        }
-        let mid = midpoint(s.a, s.b);
-        match solve_slice(&mut cx, &s, mid, c, &mut found)? {
-            SliceResult::Done(c) => {
-                done += c;
-                let st = &cx.stats;
-                cx.say(&format!(
-                    "slice {:.2}–{:.2} Hz: {} modes (total {}/{}); {:.1} s: factor {:.1} ({}), \
-                     solve {:.1} ({} cols), orth {:.1}, ritz {:.1}, restarts {}",
-                    hz(s.a),
-                    hz(s.b),
-                    c,
-                    done,
-                    total,
-                    t_start.elapsed().as_secs_f64(),
-                    st.t_factor,
-                    st.factorizations,
-                    st.t_solve,
-                    st.solves,
-                    st.t_orth,
-                    st.t_ritz,
-                    st.restarts
-                ));
-            }
-            SliceResult::Split(mid, nm) if c > 1 => push_halves(&mut work, s, mid, nm),
-            SliceResult::Split(..) => {
-                return Err(ModalError::NotConverged {
-                    lo: s.a,
-                    hi: s.b,
-                    expected: c,
-                    found: 0,
-                })
-            }
-        }
+    for (lane_found, stats) in results {
+        cx.stats.add(&stats);
+        let lane_found = lane_found?;
+        let m0 = found.phi.ncols();
+        found.phi.resize_with(n, m0 + lane_found.omega2.len(), |i, j| {
+            lane_found.phi[(i, j - m0)]
+        });
+        found.omega2.extend_from_slice(&lane_found.omega2);
+        found.residual.extend_from_slice(&lane_found.residual);
     }
     // Sort in place by ω², modes outside [lo, hi) last, then drop those.
     let Found {
@@ -321,6 +342,90 @@ pub fn real_modes(k: &Csc, m: &Csc, opts: &RealModeOptions<'_>) -> Result<RealMo
         sigma_hi: hi,
         stats: cx.stats,
     })
+}
+
+/// Progress shared by the lanes: modes done so far, the total, the start time.
+type LaneProgress<'a> = (&'a AtomicUsize, usize, Instant);
+
+/// Solves the slices of one lane in ascending order. Converged modes above a slice are kept
+/// for the next slice of the lane, but never above `lane_hi`, where the next lane starts.
+fn solve_lane(
+    cx: &mut Ctx<'_, '_>,
+    mut work: VecDeque<Slice>,
+    lane_hi: f64,
+    par: Par,
+    (done, total, t_start): LaneProgress<'_>,
+) -> Result<Found, ModalError> {
+    let n = cx.k.nrows();
+    let mut found = Found {
+        phi: Mat::with_capacity(n, cx.opts.block_size),
+        omega2: Vec::new(),
+        residual: Vec::new(),
+    };
+    found.phi.resize_with(n, 0, |_, _| 0.0);
+    while let Some(s) = work.pop_front() {
+        let c = s.nb.saturating_sub(s.na);
+        if c == 0 {
+            continue;
+        }
+        let mid = midpoint(s.a, s.b);
+        match solve_slice(cx, &s, mid, c, lane_hi, par, &mut found)? {
+            SliceResult::Done(c) => {
+                let so_far = done.fetch_add(c, Ordering::Relaxed) + c;
+                let st = &cx.stats;
+                cx.say(&format!(
+                    "slice {:.2}–{:.2} Hz: {} modes (total {}/{}); {:.1} s: factor {:.1} ({}), \
+                     solve {:.1} ({} cols), orth {:.1}, ritz {:.1}, restarts {}",
+                    hz(s.a),
+                    hz(s.b),
+                    c,
+                    so_far,
+                    total,
+                    t_start.elapsed().as_secs_f64(),
+                    st.t_factor,
+                    st.factorizations,
+                    st.t_solve,
+                    st.solves,
+                    st.t_orth,
+                    st.t_ritz,
+                    st.restarts
+                ));
+            }
+            SliceResult::Split(mid, nm) if c > 1 => push_halves(&mut work, s, mid, nm),
+            SliceResult::Split(..) => {
+                return Err(ModalError::NotConverged {
+                    lo: s.a,
+                    hi: s.b,
+                    expected: c,
+                    found: 0,
+                })
+            }
+        }
+    }
+    Ok(found)
+}
+
+/// Cuts the sorted slices into at most `lanes` contiguous groups of about equal mode counts,
+/// each with its upper end (rad²/s²). Lanes run in parallel, one thread each.
+fn split_lanes(slices: VecDeque<Slice>, lanes: usize) -> Vec<(VecDeque<Slice>, f64)> {
+    let total: usize = slices.iter().map(|s| s.nb.saturating_sub(s.na)).sum();
+    let lanes = lanes.clamp(1, slices.len().max(1));
+    let mut out: Vec<(VecDeque<Slice>, f64)> = Vec::with_capacity(lanes);
+    let mut current = VecDeque::new();
+    let mut acc = 0usize;
+    for s in slices {
+        acc += s.nb.saturating_sub(s.na);
+        let hi = s.b;
+        current.push_back(s);
+        if out.len() + 1 < lanes && acc * lanes >= total * (out.len() + 1) {
+            out.push((std::mem::take(&mut current), hi));
+        }
+    }
+    if !current.is_empty() || out.is_empty() {
+        let hi = current.back().map_or(f64::INFINITY, |s: &Slice| s.b);
+        out.push((current, hi));
+    }
+    out
 }
 
 /// Found modes: vectors (columns of `phi`), ω², residuals, in the order found.
@@ -523,6 +628,23 @@ fn bracket(cx: &mut Ctx<'_, '_>, lo: f64, n_lo: usize, want: usize) -> Result<(f
     })
 }
 
+fn lock_from(s: &Slice) -> f64 {
+    let frac: f64 = std::env::var("WR_LOCK_FRAC")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(-1.0);
+    if frac < 0.0 || s.a <= 0.0 {
+        return s.a - (s.b - s.a);
+    }
+    let (fa, fb) = (s.a.sqrt(), s.b.sqrt());
+    let f = fa - frac * (fb - fa);
+    if f > 0.0 {
+        f * f
+    } else {
+        f64::NEG_INFINITY
+    }
+}
+
 enum SliceResult {
     /// The slice holds its inertia count of found modes.
     Done(usize),
@@ -538,6 +660,8 @@ fn solve_slice(
     s: &Slice,
     mid: f64,
     c: usize,
+    lane_hi: f64,
+    par: Par,
     found: &mut Found,
 ) -> Result<SliceResult, ModalError> {
     let width = s.b - s.a;
@@ -560,7 +684,7 @@ fn solve_slice(
         let first = found
             .omega2
             .iter()
-            .position(|&w| w >= s.a - width)
+            .position(|&w| w >= lock_from(s))
             .unwrap_or(found.omega2.len());
         let lock = found.phi.as_ref().subcols(first, found.omega2.len() - first);
         let task = SliceTask {
@@ -570,14 +694,14 @@ fn solve_slice(
             lo: s.a,
             hi: s.b,
             need,
-            accept_hi: s.b + width,
+            accept_hi: (s.b + width).min(lane_hi),
             locked: lock,
             tol: cx.opts.tol,
             floor: cx.floor,
             block: b,
             max_dim: (3 * need).max(need + 8 * b).min(n),
             seed: 0x5eed ^ (s.a.to_bits() >> 3) ^ ((attempt as u64) << 40),
-            par: cx.opts.par,
+            par,
         };
         let run: LanczosRun = lanczos::run(&task)?;
         cx.stats.solves += run.solves;

@@ -24,7 +24,7 @@ pub use sensitivity::{
     SensitivityOptions, SparseDerivative,
 };
 
-use crate::modal::Csc;
+use crate::modal::{tall, Csc};
 use faer::{c64, Col, Mat, MatRef, Par};
 use std::f64::consts::PI;
 
@@ -251,19 +251,8 @@ fn full_residuals(
                 x.im
             }
         });
-        let phi = basis * &xr;
-        let apply = |a: &Csc| {
-            let mut y = Mat::<f64>::zeros(a.nrows(), 2 * w);
-            faer::sparse::linalg::matmul::sparse_dense_matmul(
-                y.as_mut(),
-                faer::Accum::Replace,
-                a.as_ref(),
-                phi.as_ref(),
-                1.0,
-                par,
-            );
-            y
-        };
+        let phi = tall::mul(basis, xr.as_ref(), par);
+        let apply = |a: &Csc| tall::sparse_mul(a, phi.as_ref(), par);
         let (mp, cp, kp, fp) = (apply(full.m), apply(full.c), apply(full.k), apply(full.kf));
         for (j, e) in chunk.iter().enumerate() {
             let shape: Vec<c64> = (0..phi.nrows())

@@ -2,10 +2,8 @@
 //! $\Phi$ (n × m): one sparse × dense product ($A\Phi$, n × m) then one dense product.
 
 use super::{QuadraticSystem, StabilityError};
-use crate::modal::Csc;
-use faer::linalg::matmul::matmul;
-use faer::sparse::linalg::matmul::sparse_dense_matmul;
-use faer::{Accum, Mat, MatRef, Par};
+use crate::modal::{tall, Csc};
+use faer::{Mat, MatRef, Par};
 
 /// The projected system $(M_r, C_r, K_r, K_{f,r})$ (m × m, SI units).
 #[derive(Clone, Debug)]
@@ -40,17 +38,8 @@ pub fn project(a: &Csc, basis: MatRef<'_, f64>, par: Par) -> Result<Mat<f64>, St
     if a.val().iter().any(|v| !v.is_finite()) {
         return Err(StabilityError::NonFinite("sparse matrix"));
     }
-    let mut ap = Mat::<f64>::zeros(n, basis.ncols());
-    sparse_dense_matmul(ap.as_mut(), Accum::Replace, a.as_ref(), basis, 1.0, par);
-    let mut out = Mat::<f64>::zeros(basis.ncols(), basis.ncols());
-    matmul(
-        out.as_mut(),
-        Accum::Replace,
-        basis.transpose(),
-        ap.as_ref(),
-        1.0,
-        par,
-    );
+    let ap = tall::sparse_mul(a, basis, par);
+    let out = tall::tn(basis, ap.as_ref(), par);
     Ok(out)
 }
 
