@@ -92,11 +92,20 @@ pub(crate) type Basis<'a> = (MatRef<'a, f64>, MatRef<'a, f64>);
 /// Two passes of classical block Gram–Schmidt of `w` against the $M$-orthonormal
 /// `others`: $H = (MV)^\top W$, $W \leftarrow W - VH$, all matrix–matrix products. Returns
 /// the summed coefficients against `others[0]` (the Krylov basis), a block column of $H$.
-fn project_out(w: &mut Mat<f64>, others: &[Basis<'_>], par: Par) -> Mat<f64> {
+///
+/// The second pass skips the locked vectors (`others[1..]`) when `locked_once`: they are
+/// converged eigenvectors of $T$, so $T$ applied to a block already $M$-orthogonal to them has
+/// components along them of the order of their residuals only, which the first pass removes.
+fn project_out(w: &mut Mat<f64>, others: &[Basis<'_>], locked_once: bool, par: Par) -> Mat<f64> {
     let first = others.first().map_or(0, |o| o.0.ncols());
     let mut h_acc = Mat::<f64>::zeros(first, w.ncols());
-    for _ in 0..2 {
-        for (idx, (o, mo)) in others.iter().enumerate() {
+    for pass in 0..2 {
+        let used = if pass == 1 && locked_once {
+            &others[..1.min(others.len())]
+        } else {
+            others
+        };
+        for (idx, (o, mo)) in used.iter().enumerate() {
             if o.ncols() == 0 {
                 continue;
             }
@@ -187,7 +196,7 @@ fn orthonormalize_mgs(
         }
         for attempt in 0..3 {
             let mut z = Mat::from_fn(n, 1, |_, _| rng.next());
-            project_out(&mut z, others, par);
+            project_out(&mut z, others, false, par);
             let mz = spmm(m, z.as_ref(), par);
             w.col_mut(c).copy_from(z.col(0));
             mw.col_mut(c).copy_from(mz.col(0));
@@ -381,7 +390,7 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
     let mut w = Mat::from_fn(n, b, |_, _| rng.next());
     let mlocked = spmm(task.m, task.locked, par);
     let locked: Basis<'_> = (task.locked, mlocked.as_ref());
-    project_out(&mut w, &[locked], par);
+    project_out(&mut w, &[locked], false, par);
     let (_, mut mv_last) = orthonormalize(&mut w, task.m, &[locked], &mut rng, par);
     v.subcols_mut(0, b).copy_from(&w);
     mv.subcols_mut(0, b).copy_from(&mv_last);
@@ -404,7 +413,7 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
         let t0 = Instant::now();
         let (r, mw) = {
             let kb: Basis<'_> = (v.subcols(0, q), mv.subcols(0, q));
-            let hcol = project_out(&mut w, &[kb, locked], par);
+            let hcol = project_out(&mut w, &[kb, locked], true, par);
             h.submatrix_mut(0, q - b, q, b).copy_from(&hcol);
             orthonormalize(&mut w, task.m, &[kb, locked], &mut rng, par)
         };
