@@ -32,7 +32,9 @@ pub(crate) struct SliceTask<'a> {
     pub hi: f64,
     /// Number of modes still to find in the slice.
     pub need: usize,
-    /// Converged pairs in $[\text{hi}, \text{accept\_hi})$ are returned too (for the next slice).
+    /// Converged pairs in $[\text{accept\_lo}, \text{lo})$ and $[\text{hi}, \text{accept\_hi})$ are
+    /// returned too (for the next slice of a lane).
+    pub accept_lo: f64,
     pub accept_hi: f64,
     /// $M$-orthonormal vectors to deflate (n × L).
     pub locked: MatRef<'a, f64>,
@@ -401,7 +403,8 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
     let (mut best_ok, mut fruitless_checks) = (0usize, 0usize);
     let mut restarts = 0usize;
     let max_restarts = 30usize;
-    let in_window = |om2: f64| om2 >= task.lo && om2 < task.accept_hi;
+    let in_window = |om2: f64| om2 >= task.accept_lo && om2 < task.accept_hi;
+    let in_slice_w2 = |om2: f64| om2 >= task.lo && om2 < task.hi;
     loop {
         let t0 = Instant::now();
         let mut w = mv_last;
@@ -449,7 +452,7 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
             }
         }
         out.t_ritz += t0.elapsed().as_secs_f64();
-        let in_slice = |i: &usize| sigma + 1.0 / theta[*i] < task.hi;
+        let in_slice = |i: &usize| in_slice_w2(sigma + 1.0 / theta[*i]);
         let cand_in = cand.iter().filter(|i| in_slice(i)).count();
         if (cand_in >= task.need && out.blocks >= next_check) || give_up {
             let t0 = Instant::now();
@@ -475,7 +478,7 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
             let om2: Vec<f64> = cand.iter().map(|&i| sigma + 1.0 / theta[i]).collect();
             let res = residuals(task.k, task.m, y.as_ref(), &om2, task.floor, par);
             let ok: Vec<usize> = (0..cand.len()).filter(|&j| res[j] <= task.tol).collect();
-            let ok_in = ok.iter().filter(|&&j| om2[j] < task.hi).count();
+            let ok_in = ok.iter().filter(|&&j| in_slice_w2(om2[j])).count();
             if trace {
                 let worst = res.iter().fold(0.0f64, |a, &b| a.max(b));
                 let best = res.iter().fold(f64::INFINITY, |a, &b| a.min(b));

@@ -9,6 +9,12 @@
 //! the basis fills up, splitting the slice if a restart makes no progress). The number
 //! of modes returned therefore equals $\nu(\omega_{max}^2) - \nu(\sigma_{lo})$, the
 //! Sturm count, which proves that no mode of the interval was missed.
+//!
+//! With `par` of degree $d > 1$ the interval is first cut into $d$ lanes of about equal
+//! counts, each sliced and solved on its own thread with sequential kernels (faer's parallel
+//! sparse $LDL^\top$ was twice slower than its sequential one on 2 cores). The bottom lane runs
+//! upwards, the top lane downwards, each deflating its previous slice's modes; a lane accepts
+//! no mode outside its own interval, so every mode is found once.
 
 use super::lanczos::{self, LanczosRun, SliceTask};
 use super::{Csc, ModalError, ShiftPencil, ShiftedFactor};
@@ -129,6 +135,7 @@ impl RealModes {
     }
 }
 
+#[derive(Clone, Copy)]
 struct Slice {
     a: f64,
     na: usize,
@@ -239,21 +246,19 @@ pub fn real_modes(k: &Csc, m: &Csc, opts: &RealModeOptions<'_>) -> Result<RealMo
         });
     }
     let total = n_hi.saturating_sub(n_lo);
-    let work = initial_slices(
-        &mut cx,
-        Slice {
-            a: lo,
-            na: n_lo,
-            b: hi,
-            nb: n_hi,
-        },
-    )?;
     let n = k.nrows();
-    let lanes = split_lanes(work, opts.par.degree());
+    let whole = Slice {
+        a: lo,
+        na: n_lo,
+        b: hi,
+        nb: n_hi,
+    };
+    let lanes = lane_intervals(&mut cx, whole, opts.par.degree())?;
     let done = AtomicUsize::new(0);
     let lane_par = if lanes.len() > 1 { Par::Seq } else { opts.par };
     let floor = cx.floor;
-    let run_lane = |slices: VecDeque<Slice>, lane_hi: f64| {
+    let last_lane = lanes.len().saturating_sub(1);
+    let run_lane = |(index, interval): (usize, Slice)| {
         let mut lane = Ctx {
             k,
             m,
@@ -262,17 +267,35 @@ pub fn real_modes(k: &Csc, m: &Csc, opts: &RealModeOptions<'_>) -> Result<RealMo
             stats: ModalStats::default(),
             floor,
         };
-        let found = solve_lane(&mut lane, slices, lane_hi, lane_par, (&done, total, t_start));
+        // The top lane runs downwards, so that both ends of the spectrum start a lane and
+        // no lane starts next to a neighbour's modes that it cannot deflate.
+        let direction = if index > 0 && index == last_lane {
+            Direction::Down
+        } else {
+            Direction::Up
+        };
+        let bounds = (interval.a, interval.b);
+        let found = initial_slices(&mut lane, interval).and_then(|slices| {
+            solve_lane(
+                &mut lane,
+                slices,
+                bounds,
+                direction,
+                lane_par,
+                (&done, total, t_start),
+            )
+        });
         (found, lane.stats)
     };
     let results: Vec<_> = if lanes.len() == 1 {
-        lanes.into_iter().map(|(sl, hi)| run_lane(sl, hi)).collect()
+        lanes.into_iter().enumerate().map(run_lane).collect()
     } else {
         let run_lane = &run_lane;
         std::thread::scope(|scope| {
             let handles: Vec<_> = lanes
                 .into_iter()
-                .map(|(sl, hi)| scope.spawn(move || run_lane(sl, hi)))
+                .enumerate()
+                .map(|lane| scope.spawn(move || run_lane(lane)))
                 .collect();
             handles
                 .into_iter()
@@ -347,12 +370,21 @@ pub fn real_modes(k: &Csc, m: &Csc, opts: &RealModeOptions<'_>) -> Result<RealMo
 /// Progress shared by the lanes: modes done so far, the total, the start time.
 type LaneProgress<'a> = (&'a AtomicUsize, usize, Instant);
 
-/// Solves the slices of one lane in ascending order. Converged modes above a slice are kept
-/// for the next slice of the lane, but never above `lane_hi`, where the next lane starts.
+/// Order in which a lane solves its slices.
+#[derive(Clone, Copy, PartialEq)]
+enum Direction {
+    Up,
+    Down,
+}
+
+/// Solves the slices of one lane in order (ascending or descending). Converged modes beyond a
+/// slice, on the side of the lane's next slice, are kept for it, but never outside
+/// `bounds` = (lo, hi), where the neighbouring lanes take over.
 fn solve_lane(
     cx: &mut Ctx<'_, '_>,
     mut work: VecDeque<Slice>,
-    lane_hi: f64,
+    bounds: (f64, f64),
+    direction: Direction,
     par: Par,
     (done, total, t_start): LaneProgress<'_>,
 ) -> Result<Found, ModalError> {
@@ -363,13 +395,17 @@ fn solve_lane(
         residual: Vec::new(),
     };
     found.phi.resize_with(n, 0, |_, _| 0.0);
-    while let Some(s) = work.pop_front() {
+    let next = |w: &mut VecDeque<Slice>| match direction {
+        Direction::Up => w.pop_front(),
+        Direction::Down => w.pop_back(),
+    };
+    while let Some(s) = next(&mut work) {
         let c = s.nb.saturating_sub(s.na);
         if c == 0 {
             continue;
         }
         let mid = midpoint(s.a, s.b);
-        match solve_slice(cx, &s, mid, c, lane_hi, par, &mut found)? {
+        match solve_slice(cx, &s, mid, c, (bounds, direction), par, &mut found)? {
             SliceResult::Done(c) => {
                 let so_far = done.fetch_add(c, Ordering::Relaxed) + c;
                 let st = &cx.stats;
@@ -391,7 +427,19 @@ fn solve_lane(
                     st.restarts
                 ));
             }
-            SliceResult::Split(mid, nm) if c > 1 => push_halves(&mut work, s, mid, nm),
+            SliceResult::Split(mid, nm) if c > 1 => {
+                let (lower, upper) = halves(&s, mid, nm);
+                match direction {
+                    Direction::Up => {
+                        work.push_front(upper);
+                        work.push_front(lower);
+                    }
+                    Direction::Down => {
+                        work.push_back(lower);
+                        work.push_back(upper);
+                    }
+                }
+            }
             SliceResult::Split(..) => {
                 return Err(ModalError::NotConverged {
                     lo: s.a,
@@ -405,27 +453,57 @@ fn solve_lane(
     Ok(found)
 }
 
-/// Cuts the sorted slices into at most `lanes` contiguous groups of about equal mode counts,
-/// each with its upper end (rad²/s²). Lanes run in parallel, one thread each.
-fn split_lanes(slices: VecDeque<Slice>, lanes: usize) -> Vec<(VecDeque<Slice>, f64)> {
-    let total: usize = slices.iter().map(|s| s.nb.saturating_sub(s.na)).sum();
-    let lanes = lanes.clamp(1, slices.len().max(1));
-    let mut out: Vec<(VecDeque<Slice>, f64)> = Vec::with_capacity(lanes);
-    let mut current = VecDeque::new();
-    let mut acc = 0usize;
-    for s in slices {
-        acc += s.nb.saturating_sub(s.na);
-        let hi = s.b;
-        current.push_back(s);
-        if out.len() + 1 < lanes && acc * lanes >= total * (out.len() + 1) {
-            out.push((std::mem::take(&mut current), hi));
+/// Cuts $[a, b)$ into at most `lanes` contiguous intervals of about equal mode counts, each then
+/// sliced and solved on its own thread. Each cut is interpolated linearly in frequency from
+/// the counts and refined twice with inertia counts; a cut is kept out of tight clusters as in
+/// [`initial_slices`].
+fn lane_intervals(cx: &mut Ctx<'_, '_>, whole: Slice, lanes: usize) -> Result<Vec<Slice>, ModalError> {
+    let total = whole.nb.saturating_sub(whole.na);
+    let lanes = lanes.clamp(1, (total / cx.opts.slice_target.max(1)).max(1));
+    let mut out = Vec::with_capacity(lanes);
+    let mut rest = whole;
+    for k in 1..lanes {
+        let want = rest.na.max(whole.na + total * k / lanes);
+        let (mut lo, mut hi) = ((rest.a, rest.na), (rest.b, rest.nb));
+        let mut cut = None;
+        for _ in 0..3 {
+            let x = interpolate(lo, hi, want);
+            if !(x > lo.0 && x < hi.0) {
+                break;
+            }
+            let (x, nx) = cx.inertia(x)?;
+            cut = Some((x, nx));
+            if nx < want {
+                lo = (x, nx);
+            } else {
+                hi = (x, nx);
+            }
         }
+        let Some((x, nx)) = cut else { break };
+        let (x, nx) = away_from_cluster(cx, &rest, x, nx)?;
+        if !(x > rest.a && x < rest.b) || nx <= rest.na || nx >= rest.nb {
+            continue;
+        }
+        let (lower, upper) = halves(&rest, x, nx);
+        out.push(lower);
+        rest = upper;
     }
-    if !current.is_empty() || out.is_empty() {
-        let hi = current.back().map_or(f64::INFINITY, |s: &Slice| s.b);
-        out.push((current, hi));
+    out.push(rest);
+    Ok(out)
+}
+
+/// The shift at which the count, interpolated linearly in frequency between `lo` and `hi`
+/// ((shift, count) pairs), reaches `want`.
+fn interpolate(lo: (f64, usize), hi: (f64, usize), want: usize) -> f64 {
+    let (fa, fb) = (lo.0.max(0.0).sqrt(), hi.0.sqrt());
+    let span = hi.1.saturating_sub(lo.1).max(1) as f64;
+    let t = (want.saturating_sub(lo.1) as f64 / span).clamp(0.0, 1.0);
+    let f = fa + (fb - fa) * t;
+    if lo.0 < 0.0 && f * f <= 0.0 {
+        midpoint(lo.0, hi.0)
+    } else {
+        f * f
     }
-    out
 }
 
 /// Found modes: vectors (columns of `phi`), ω², residuals, in the order found.
@@ -477,12 +555,6 @@ fn midpoint(a: f64, b: f64) -> f64 {
     } else {
         0.5 * (a + b)
     }
-}
-
-fn push_halves(work: &mut VecDeque<Slice>, s: Slice, mid: f64, nm: usize) {
-    let (lower, upper) = halves(&s, mid, nm);
-    work.push_front(upper);
-    work.push_front(lower);
 }
 
 /// `s` cut at `x` (with `nx` eigenvalues below it): (lower, upper).
@@ -548,21 +620,12 @@ fn initial_slices(cx: &mut Ctx<'_, '_>, s: Slice) -> Result<VecDeque<Slice>, Mod
         if !(x > s.a && x < s.b) {
             x = midpoint(s.a, s.b);
         }
-        let (mut x, mut nx) = cx.inertia(x)?;
-        if x > 0.0 && c > 8 {
-            // Cluster check: modes within ±0.25 % in frequency of the cut.
-            let d = 1.0025f64.powi(2);
-            let (y, ny) = cx.inertia((x * d).min(0.5 * (x + s.b)))?;
-            if ny.saturating_sub(nx) > target / 4 {
-                let (z, nz) = cx.inertia((x / d).max(0.5 * (x + s.a)))?;
-                // Move the cut to whichever side of the window has fewer modes near it.
-                if nx.saturating_sub(nz) < ny.saturating_sub(nx) {
-                    (x, nx) = (z, nz);
-                } else {
-                    (x, nx) = (y, ny);
-                }
-            }
-        }
+        let (x, nx) = cx.inertia(x)?;
+        let (mut x, mut nx) = if c > 8 {
+            away_from_cluster(cx, &s, x, nx)?
+        } else {
+            (x, nx)
+        };
         if !(x > s.a && x < s.b) || nx <= s.na || nx >= s.nb {
             // No progress from the interpolated cut: fall back to plain bisection.
             let (m, nm) = cx.inertia(midpoint(s.a, s.b))?;
@@ -578,6 +641,26 @@ fn initial_slices(cx: &mut Ctx<'_, '_>, s: Slice) -> Result<VecDeque<Slice>, Mod
     }
     out.sort_by(|x, y| x.a.total_cmp(&y.a));
     Ok(out.into())
+}
+
+/// Cluster check of a cut at `x` (with `nx` eigenvalues below it) inside `s`: if the window of
+/// ±0.25 % in frequency above it holds more than a quarter of the slice target, the cut moves
+/// to whichever side of the window has fewer modes near it.
+fn away_from_cluster(cx: &mut Ctx<'_, '_>, s: &Slice, x: f64, nx: usize) -> Result<(f64, usize), ModalError> {
+    if x <= 0.0 {
+        return Ok((x, nx));
+    }
+    let d = 1.0025f64.powi(2);
+    let (y, ny) = cx.inertia((x * d).min(0.5 * (x + s.b)))?;
+    if ny.saturating_sub(nx) <= cx.opts.slice_target / 4 {
+        return Ok((x, nx));
+    }
+    let (z, nz) = cx.inertia((x / d).max(0.5 * (x + s.a)))?;
+    Ok(if nx.saturating_sub(nz) < ny.saturating_sub(nx) {
+        (z, nz)
+    } else {
+        (y, ny)
+    })
 }
 
 /// Finds hi with at least `want` eigenvalues in $[lo, hi)$, then tightens it.
@@ -628,23 +711,6 @@ fn bracket(cx: &mut Ctx<'_, '_>, lo: f64, n_lo: usize, want: usize) -> Result<(f
     })
 }
 
-fn lock_from(s: &Slice) -> f64 {
-    let frac: f64 = std::env::var("WR_LOCK_FRAC")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(-1.0);
-    if frac < 0.0 || s.a <= 0.0 {
-        return s.a - (s.b - s.a);
-    }
-    let (fa, fb) = (s.a.sqrt(), s.b.sqrt());
-    let f = fa - frac * (fb - fa);
-    if f > 0.0 {
-        f * f
-    } else {
-        f64::NEG_INFINITY
-    }
-}
-
 enum SliceResult {
     /// The slice holds its inertia count of found modes.
     Done(usize),
@@ -660,7 +726,7 @@ fn solve_slice(
     s: &Slice,
     mid: f64,
     c: usize,
-    lane_hi: f64,
+    ((lane_lo, lane_hi), direction): ((f64, f64), Direction),
     par: Par,
     found: &mut Found,
 ) -> Result<SliceResult, ModalError> {
@@ -679,14 +745,23 @@ fn solve_slice(
     let b = cx.opts.block_size;
     for attempt in 0..3 {
         let need = c - have;
-        // Slices are solved in ascending order, so the modes near this one form a tail of
-        // the store: deflate against that tail (a view, no copy).
+        // The lane's slices are solved in order, so the modes near this one (the previous
+        // slice's, and those it found in this one) form a tail of the store: deflate against
+        // that tail (a view, no copy).
+        let near = |w: f64| match direction {
+            Direction::Up => w >= s.a - width,
+            Direction::Down => w < s.b + width,
+        };
         let first = found
             .omega2
             .iter()
-            .position(|&w| w >= lock_from(s))
+            .position(|&w| near(w))
             .unwrap_or(found.omega2.len());
         let lock = found.phi.as_ref().subcols(first, found.omega2.len() - first);
+        let (accept_lo, accept_hi) = match direction {
+            Direction::Up => (s.a, (s.b + width).min(lane_hi)),
+            Direction::Down => ((s.a - width).max(lane_lo), s.b),
+        };
         let task = SliceTask {
             k: cx.k,
             m: cx.m,
@@ -694,7 +769,8 @@ fn solve_slice(
             lo: s.a,
             hi: s.b,
             need,
-            accept_hi: (s.b + width).min(lane_hi),
+            accept_lo,
+            accept_hi,
             locked: lock,
             tol: cx.opts.tol,
             floor: cx.floor,
