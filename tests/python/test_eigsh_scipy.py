@@ -1,11 +1,14 @@
 """Real modes of wheelrail against SciPy's ARPACK (scipy.sparse.linalg.eigsh, shift-invert) on the
 matrices that `wheelrail export --mtx` writes: the lowest 40 frequencies of a short track with four
 wheels agree to 1e-7 relative (both converge the residual to 1e-6 or better; for a symmetric
-pencil the eigenvalue error is of the order of the squared residual)."""
+pencil the eigenvalue error is of the order of the squared residual). The benchmark script
+examples/bench_eigsh.py, which times the two side by side, is checked on the same track: its
+frequency comparison and its residuals of both sides."""
 import json
 import math
 import os
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -45,3 +48,20 @@ def test_lowest_frequencies_match_arpack(matrices, tmp_path):
     theirs = np.sort(np.sqrt(np.abs(w2)) / (2 * math.pi))
     mine = np.array(ours["frequencies_hz"][:COUNT])
     assert np.all(np.abs(mine - theirs) <= 1e-7 * theirs), np.c_[mine, theirs]
+
+
+def test_benchmark_script_compares_the_same_modes(tmp_path):
+    if not os.path.exists(BIN):
+        pytest.skip(f"{BIN} not built")
+    report = tmp_path / "bench.json"
+    r = subprocess.run([sys.executable, os.path.join(ROOT, "examples", "bench_eigsh.py"), "--bin", BIN,
+                        "--count", str(COUNT), "--out", str(tmp_path / "mtx"), "--json", str(report)]
+                       + SMALL_TRACK, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, f"stdout:\n{r.stdout}\nstderr:\n{r.stderr}"
+    res = json.loads(report.read_text())
+    assert res["modes"] == COUNT and res["threads"] == 1
+    assert res["max_rel_freq_diff"] <= 1e-7
+    assert res["wheelrail_max_residual"] < 1e-6
+    assert res["eigsh_max_residual"] < 1e-6
+    assert res["eigsh_solves"] > 0 and res["wheelrail_solves"] > 0
+    assert f"| max residual | {res['wheelrail_max_residual']:.1e} |" in r.stdout
