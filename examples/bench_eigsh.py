@@ -24,7 +24,7 @@ Threads: --threads T (default 1) sets RAYON_NUM_THREADS for wheelrail (``modes``
 rayon's global pool, all cores unless told otherwise) and OMP_NUM_THREADS, OPENBLAS_NUM_THREADS
 and MKL_NUM_THREADS for this process before NumPy is loaded (SuperLU itself is sequential; the
 BLAS under SuperLU and ARPACK is not). A markdown table goes to stdout, --json FILE gets the
-numbers.
+numbers. --eigsh-limit S stops eigsh after S seconds and reports its time as a lower bound.
 
     tests/python/.venv/bin/python examples/bench_eigsh.py --model examples/short_track.toml \\
         --fmax 2400 --out out/eigsh_short
@@ -59,11 +59,17 @@ def parse_args(argv=None):
     p.add_argument("--tol", type=float, default=1e-6, help="eigsh tol (default 1e-6)")
     p.add_argument("--threads", type=int, default=1, help="threads of both sides (default 1)")
     p.add_argument("--json", help="also write the results to this file")
+    p.add_argument("--eigsh-limit", type=float, metavar="S",
+                   help="stop eigsh after S seconds (splu included) and report the bound")
     return p.parse_args(argv)
 
 
 def say(msg):
     print(f"[{time.strftime('%H:%M:%S')}] {msg}", file=sys.stderr, flush=True)
+
+
+class Stopped(Exception):
+    """eigsh ran past --eigsh-limit."""
 
 
 def run_child(cmd, env):
@@ -131,31 +137,40 @@ def main(argv=None):
     M = scipy.io.mmread(os.path.join(a.out, "M.mtx")).tocsc()
     t_read = time.perf_counter() - t0
     rss_read = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    t0 = time.perf_counter()
+    t_start = time.perf_counter()
     lu = sla.splu((K - SIGMA * M).tocsc())  # what eigsh's SpLuInv does
-    t_splu = time.perf_counter() - t0
+    t_splu = time.perf_counter() - t_start
     say(f"mmread: {t_read:.1f} s, splu: {t_splu:.1f} s; eigsh k={k_modes} ...")
     n_solves = 0
 
     def solve(x):
         nonlocal n_solves
+        if a.eigsh_limit and time.perf_counter() - t_start > a.eigsh_limit:
+            raise Stopped
         n_solves += 1
         return lu.solve(np.asarray(x, dtype=float))
 
     op = sla.LinearOperator(K.shape, matvec=solve, dtype=float)
-    t0 = time.perf_counter()
-    w2, x = sla.eigsh(K, k=k_modes, M=M, sigma=SIGMA, which="LM", tol=a.tol, OPinv=op)
-    t_arpack = time.perf_counter() - t0
+    try:
+        w2, x = sla.eigsh(K, k=k_modes, M=M, sigma=SIGMA, which="LM", tol=a.tol, OPinv=op)
+        stopped = False
+    except Stopped:
+        stopped = True
+        say(f"eigsh stopped after {a.eigsh_limit:.0f} s and {n_solves} solves")
+    t_eigsh = time.perf_counter() - t_start
+    t_arpack = t_eigsh - t_splu
     rss_py = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    order = np.argsort(w2)
-    w2, x = w2[order], x[:, order]
-    f_sp = np.sign(w2) * np.sqrt(np.abs(w2)) / (2 * math.pi)
-    res_sp = residuals(K, M, x, w2, abs(SIGMA))
-    t_eigsh = t_splu + t_arpack
+    if stopped:  # no modes: the frequencies and residuals are not compared
+        f_sp, res_sp = np.full(k_modes, np.nan), np.full(k_modes, np.nan)
+    else:
+        order = np.argsort(w2)
+        w2, x = w2[order], x[:, order]
+        f_sp = np.sign(w2) * np.sqrt(np.abs(w2)) / (2 * math.pi)
+        res_sp = residuals(K, M, x, w2, abs(SIGMA))
 
     r = {
         "dofs": K.shape[0], "nnz_K": int(K.nnz), "modes": int(k_modes),
-        "sturm_count": ours["sturm_count"], "f_max_hz": float(f_sp[-1]),
+        "sturm_count": ours["sturm_count"], "f_max_hz": float(f_wr[-1]), "eigsh_stopped": stopped,
         "threads": a.threads, "eigsh_tol": a.tol, "scipy": scipy.__version__,
         "export_s": t_export,
         "wheelrail_wall_s": wr_wall, "wheelrail_read_s": wr_read,
@@ -167,7 +182,7 @@ def main(argv=None):
         "eigsh_lu_nnz": int(lu.L.nnz + lu.U.nnz),
         "eigsh_rss_mib": rss_py, "eigsh_rss_after_read_mib": rss_read,
         "eigsh_max_residual": float(res_sp.max()),
-        "speedup": t_eigsh / wr_wall,
+        "speedup": t_eigsh / wr_wall,  # a lower bound if eigsh was stopped
         "max_rel_freq_diff": float(np.max(np.abs(f_wr - f_sp) / np.abs(f_sp))),
     }
     if a.json:
@@ -178,9 +193,11 @@ def main(argv=None):
           f"{a.threads} thread(s) each (RAYON_NUM_THREADS, OMP/OPENBLAS/MKL_NUM_THREADS), "
           f"SciPy {scipy.__version__}, eigsh tol {a.tol:g}\n")
     print("| | wheelrail `modes` | SciPy `eigsh` |\n|---|---|---|")
+    more = "> " if stopped else ""  # eigsh stopped: its time is a bound
     rows = [
         ("time (s)", f"{wr_wall:.1f} (wall, reading the .mtx files ≈ {wr_read:.1f} included)",
-         f"{t_eigsh:.1f} (splu {t_splu:.1f} + ARPACK {t_arpack:.1f})"),
+         f"{more}{t_eigsh:.1f} (splu {t_splu:.1f} + ARPACK {more}{t_arpack:.1f})"
+         + (", stopped" if stopped else "")),
         ("factorizations", f"{wr_nfactor}, {wr_factor:.1f} s (LDLᵀ)",
          f"1, {t_splu:.1f} s (LU, nnz(L+U) {r['eigsh_lu_nnz'] / 1e6:.1f} M)"),
         ("right-hand sides solved", f"{wr_solves}", f"{n_solves}"),
@@ -189,7 +206,7 @@ def main(argv=None):
         ("peak RSS (MiB)", f"{wr_rss:.0f}", f"{rss_py:.0f} (process; {rss_read:.0f} after reading)"),
         ("max residual", f"{r['wheelrail_max_residual']:.1e}", f"{r['eigsh_max_residual']:.1e}"),
         ("max relative frequency difference", f"{r['max_rel_freq_diff']:.1e}", ""),
-        ("eigsh time / wheelrail time", f"**{r['speedup']:.2f}×**", ""),
+        ("eigsh time / wheelrail time", f"**{more}{r['speedup']:.2f}×**", ""),
     ]
     for name, ours_s, theirs_s in rows:
         print(f"| {name} | {ours_s} | {theirs_s} |")
