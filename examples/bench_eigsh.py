@@ -25,6 +25,8 @@ rayon's global pool, all cores unless told otherwise) and OMP_NUM_THREADS, OPENB
 and MKL_NUM_THREADS for this process before NumPy is loaded (SuperLU itself is sequential; the
 BLAS under SuperLU and ARPACK is not). A markdown table goes to stdout, --json FILE gets the
 numbers. --eigsh-limit S stops eigsh after S seconds and reports its time as a lower bound.
+wheelrail's factorization and solve counters are shown for one thread only (with more, its
+progress lines give them per lane of slices).
 
     tests/python/.venv/bin/python examples/bench_eigsh.py --model examples/short_track.toml \\
         --fmax 2400 --out out/eigsh_short
@@ -124,9 +126,12 @@ def main(argv=None):
     slices = SLICE.findall(log)
     if not slices:
         raise SystemExit(f"no slice lines in wheelrail's progress output:\n{log}")
-    # Time before the solve started (reading the files), and the counters of the last slice.
+    # Time before the solve started (reading the files), and the counters of the last slice:
+    # the whole run's with one thread, only one lane's when lanes of slices run in parallel.
     wr_read = float(slices[0][0]) - float(slices[0][1])
     wr_factor, wr_nfactor, wr_solves = float(slices[-1][2]), int(slices[-1][3]), int(slices[-1][5])
+    if a.threads > 1:
+        wr_factor, wr_nfactor, wr_solves = math.nan, None, None
     k_modes = a.count or ours["sturm_count"]
     say(f"wheelrail: {k_modes} modes in {wr_wall:.1f} s")
     f_wr = np.array(ours["frequencies_hz"][:k_modes])
@@ -198,9 +203,9 @@ def main(argv=None):
         ("time (s)", f"{wr_wall:.1f} (wall, reading the .mtx files ≈ {wr_read:.1f} included)",
          f"{more}{t_eigsh:.1f} (splu {t_splu:.1f} + ARPACK {more}{t_arpack:.1f})"
          + (", stopped" if stopped else "")),
-        ("factorizations", f"{wr_nfactor}, {wr_factor:.1f} s (LDLᵀ)",
+        ("factorizations", f"{wr_nfactor}, {wr_factor:.1f} s (LDLᵀ)" if wr_nfactor else "—",
          f"1, {t_splu:.1f} s (LU, nnz(L+U) {r['eigsh_lu_nnz'] / 1e6:.1f} M)"),
-        ("right-hand sides solved", f"{wr_solves}", f"{n_solves}"),
+        ("right-hand sides solved", f"{wr_solves or '—'}", f"{n_solves}"),
         ("reading the matrices (s)", f"{wr_read:.1f} (M, K, C, Kf; in the time)",
          f"{t_read:.1f} (M, K with mmread; not in the time)"),
         ("peak RSS (MiB)", f"{wr_rss:.0f}", f"{rss_py:.0f} (process; {rss_read:.0f} after reading)"),
