@@ -275,12 +275,15 @@ pub fn real_modes(k: &Csc, m: &Csc, opts: &RealModeOptions<'_>) -> Result<RealMo
             Direction::Up
         };
         let bounds = (interval.a, interval.b);
+        // The first lane's store receives the other lanes' modes at the end: room for all.
+        let own = interval.nb.saturating_sub(interval.na);
+        let capacity = if index == 0 { total } else { own } + opts.block_size;
         let found = initial_slices(&mut lane, interval).and_then(|slices| {
             solve_lane(
                 &mut lane,
                 slices,
-                bounds,
-                direction,
+                (bounds, direction),
+                capacity,
                 lane_par,
                 (&done, total, t_start),
             )
@@ -303,13 +306,11 @@ pub fn real_modes(k: &Csc, m: &Csc, opts: &RealModeOptions<'_>) -> Result<RealMo
                 .collect()
         })
     };
-    // Every found mode is stored once, in one n × m matrix.
-    let mut found = Found {
-        phi: Mat::with_capacity(n, total),
-        omega2: Vec::with_capacity(total),
-        residual: Vec::with_capacity(total),
-    };
-    found.phi.resize_with(n, 0, |_, _| 0.0);
+    // Every found mode is stored once, in one n × m matrix: the first lane's, reserved for all.
+    let mut results = results.into_iter();
+    let (first, stats) = results.next().expect("at least one lane");
+    cx.stats.add(&stats);
+    let mut found = first?;
     for (lane_found, stats) in results {
         cx.stats.add(&stats);
         let lane_found = lane_found?;
@@ -379,20 +380,21 @@ enum Direction {
 
 /// Solves the slices of one lane in order (ascending or descending). Converged modes beyond a
 /// slice, on the side of the lane's next slice, are kept for it, but never outside
-/// `bounds` = (lo, hi), where the neighbouring lanes take over.
+/// `bounds` = (lo, hi), where the neighbouring lanes take over. The store is reserved for
+/// `capacity` modes, so that it grows in place.
 fn solve_lane(
     cx: &mut Ctx<'_, '_>,
     mut work: VecDeque<Slice>,
-    bounds: (f64, f64),
-    direction: Direction,
+    (bounds, direction): ((f64, f64), Direction),
+    capacity: usize,
     par: Par,
     (done, total, t_start): LaneProgress<'_>,
 ) -> Result<Found, ModalError> {
     let n = cx.k.nrows();
     let mut found = Found {
-        phi: Mat::with_capacity(n, cx.opts.block_size),
-        omega2: Vec::new(),
-        residual: Vec::new(),
+        phi: Mat::with_capacity(n, capacity),
+        omega2: Vec::with_capacity(capacity),
+        residual: Vec::with_capacity(capacity),
     };
     found.phi.resize_with(n, 0, |_, _| 0.0);
     let next = |w: &mut VecDeque<Slice>| match direction {
