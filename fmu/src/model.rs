@@ -252,28 +252,29 @@ impl WheelRail {
         self.update_outputs()
     }
 
-    /// Recomputes every output from the current values and state.
+    /// Recomputes every output from the current values and state (the spectrum is read in place:
+    /// a copy of its mode vectors cost more than the step itself on the default model).
     pub fn update_outputs(&mut self) -> Result<(), ModelError> {
         let point = self.point();
-        let s: ReducedSpectrum = self.sim.prepare(&self.reduced, &point)?.clone();
         let r = self.inputs();
-        let forces = self.sim.outputs(&self.data.x, &r);
         let speed = self.data.values[vr::TRAIN_SPEED as usize];
+        let s: &ReducedSpectrum = self.sim.prepare(&self.reduced, &point)?;
         let dominant = s.modes.iter().max_by(|a, b| a.real.total_cmp(&b.real));
+        let (min_zeta, max_growth) = if s.modes.is_empty() {
+            (1.0, 0.0)
+        } else {
+            (s.min_effective_damping_ratio, s.max_growth_rate)
+        };
+        let dominant_hz = dominant.map_or(0.0, |m| m.frequency_hz);
+        let unstable = s.unstable_count as f64;
+        let wavelength = s.dominant_unstable_frequency_hz.map_or(0.0, |f| speed / f);
+        let forces = self.sim.outputs(&self.data.x, &r);
         let out = &mut self.data.values;
-        out[vr::MIN_ZETA as usize] = if s.modes.is_empty() {
-            1.0
-        } else {
-            s.min_effective_damping_ratio
-        };
-        out[vr::MAX_GROWTH as usize] = if s.modes.is_empty() {
-            0.0
-        } else {
-            s.max_growth_rate
-        };
-        out[vr::DOMINANT_FREQUENCY as usize] = dominant.map_or(0.0, |m| m.frequency_hz);
-        out[vr::UNSTABLE_COUNT as usize] = s.unstable_count as f64;
-        out[vr::WAVELENGTH as usize] = s.dominant_unstable_frequency_hz.map_or(0.0, |f| speed / f);
+        out[vr::MIN_ZETA as usize] = min_zeta;
+        out[vr::MAX_GROWTH as usize] = max_growth;
+        out[vr::DOMINANT_FREQUENCY as usize] = dominant_hz;
+        out[vr::UNSTABLE_COUNT as usize] = unstable;
+        out[vr::WAVELENGTH as usize] = wavelength;
         out[vr::GROWTH_INDEX as usize] = self.data.growth_index;
         for (c, f) in forces.iter().enumerate().take(4) {
             out[vr::CONTACT_FORCE as usize + c] = *f;

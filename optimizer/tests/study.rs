@@ -1,6 +1,7 @@
 //! The main job end to end on a small track (release slow suite, `--ignored`): `wheelrail study`
 //! writes the analysis, the five figure sweeps with their root loci, the stability chart, the
-//! optimization with its history, both FMUs and a report that shows every plot it wrote.
+//! optimization with its history, both FMUs and a report that shows every plot it wrote; then the
+//! same study from the reduced model it saved (`--reduced`).
 
 use std::path::Path;
 use std::process::Command;
@@ -74,4 +75,38 @@ fn study_writes_every_result_and_a_report_showing_each_plot() {
         let bytes = std::fs::read(out.join(fmu)).unwrap();
         assert_eq!(&bytes[..2], b"PK", "{fmu} is a zip archive");
     }
+    again_from_the_saved_reduced_model(&out);
+}
+
+/// `study --reduced` on the reduced model the study saved gives the same figures without the
+/// full analysis, and refuses a reduced model built at other parameters, naming the parameter.
+fn again_from_the_saved_reduced_model(first: &Path) {
+    let out = first.with_extension("reduced");
+    let reduced = first.join("reduced.wrm");
+    let run = |extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_wheelrail"))
+            .arg("study")
+            .args(SMALL_TRACK)
+            .args(extra)
+            .arg("--reduced")
+            .arg(&reduced)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .expect("run wheelrail study --reduced")
+    };
+    let other = run(&["--set", "mu=0.5"]);
+    let message = String::from_utf8_lossy(&other.stderr);
+    assert_eq!(other.status.code(), Some(2), "{message}");
+    assert!(message.contains("`mu`"), "{message}");
+    let same = run(&[]);
+    assert!(same.status.success(), "{}", String::from_utf8_lossy(&same.stderr));
+    assert!(!out.join("analysis.json").exists());
+    for fig in ["fig5_mu", "fig6_K_RV", "fig7_K_RL", "fig8_C_RV", "fig9_C_RL"] {
+        let csv = |dir: &Path| std::fs::read_to_string(dir.join(format!("{fig}.csv"))).unwrap();
+        assert_eq!(csv(&out), csv(first), "{fig}");
+    }
+    assert!(std::fs::read_to_string(out.join("report.md"))
+        .unwrap()
+        .contains("no full analysis"));
 }

@@ -84,6 +84,10 @@ pub struct FmuArgs {
 pub struct StudyArgs {
     #[command(flatten)]
     pub source: ModelSource,
+    /// Reduced-model file (from `wheelrail reduce` on the same model and `--set`s): skips the
+    /// full analysis; the report then has no analysis table.
+    #[arg(long, value_name = "FILE")]
+    pub reduced: Option<PathBuf>,
     /// Output folder of the report, plots, data and FMUs.
     #[arg(long, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,

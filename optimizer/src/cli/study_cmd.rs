@@ -197,6 +197,29 @@ fn figure_summary(s: &Sweep) -> String {
     )
 }
 
+/// The reduced model of `path`, refused unless it was built at `model`'s parameters.
+fn saved_reduced(
+    model: &wheelrail_solver::model::Model,
+    path: &Path,
+) -> Result<wheelrail_solver::reduced::ReducedModel, CliError> {
+    let reduced = wheelrail_solver::reduced::ReducedModel::load(path)
+        .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
+    // The study runs at the reduced model's nominal point: every parameter must agree with it.
+    for spec in wheelrail_solver::model::SPECS {
+        let (here, there) = (model.params.get(spec.name), reduced.nominal.get(spec.name));
+        if here != there {
+            return Err(CliError::Input(format!(
+                "{}: built with `{}` = {}, the model here has {}; build it from the same model and `--set`s (`wheelrail reduce`)",
+                path.display(),
+                spec.name,
+                there.unwrap_or(f64::NAN),
+                here.unwrap_or(f64::NAN)
+            )));
+        }
+    }
+    Ok(reduced)
+}
+
 pub fn run(args: StudyArgs) -> CliResult {
     use wheelrail::StabilityModel as _;
     let model = load_model(&args.source)?;
@@ -204,12 +227,18 @@ pub fn run(args: StudyArgs) -> CliResult {
     std::fs::create_dir_all(out)
         .map_err(|e| CliError::Failure(format!("cannot create {}: {e}", out.display())))?;
     let progress = progress_printer();
-    let (analysis, reduced) = build_reduced(&model)?;
-    write_json(&out.join("analysis.json"), &analysis.report)?;
-    reduced
-        .save(&out.join("reduced.wrm"))
-        .map_err(CliError::failure)?;
-    super::analyze_cmd::print_table(&analysis.report);
+    let (report, reduced) = match &args.reduced {
+        Some(path) => (None, saved_reduced(&model, path)?),
+        None => {
+            let (analysis, reduced) = build_reduced(&model)?;
+            write_json(&out.join("analysis.json"), &analysis.report)?;
+            reduced
+                .save(&out.join("reduced.wrm"))
+                .map_err(CliError::failure)?;
+            super::analyze_cmd::print_table(&analysis.report);
+            (Some(analysis.report), reduced)
+        }
+    };
     let stability = ReducedStability::new(reduced.clone());
     progress("friction threshold");
     let threshold = find_threshold(
@@ -272,25 +301,41 @@ pub fn run(args: StudyArgs) -> CliResult {
         progress(&format!("packaging {name}"));
         package(v, args.source.model.as_deref(), &reduced, &out.join(name))?;
     }
-    let r = &analysis.report;
-    let mut report = String::new();
-    let _ = writeln!(report, "# wheelrail study\n\nModel: {} DOF; basis {} real modes (Sturm count {}) + {} static vectors; reduced model: {}.\n", r.dofs, r.basis.real_modes, r.basis.sturm_count, r.basis.static_vectors, reduced.basis);
+    let mut text = String::from("# wheelrail study\n\n");
+    match &report {
+        Some(r) => {
+            let _ = writeln!(text, "Model: {} DOF; basis {} real modes (Sturm count {}) + {} static vectors; reduced model: {}.\n", r.dofs, r.basis.real_modes, r.basis.sturm_count, r.basis.static_vectors, reduced.basis);
+            let _ = writeln!(
+                text,
+                "## Complex modes in {}–{} Hz (unstable or ζ < 0.01)\n\n{}\n{} unstable modes; minimum ζ = {:.4e}.\n",
+                r.band_hz[0],
+                r.band_hz[1],
+                analysis_table(r),
+                r.unstable_count,
+                r.min_effective_damping_ratio
+            );
+        }
+        None => {
+            let _ = writeln!(
+                text,
+                "Reduced model {} ({}); no full analysis in this run (`wheelrail analyze` gives it).\n",
+                args.reduced
+                    .as_deref()
+                    .map_or(String::new(), |p| p.display().to_string()),
+                reduced.basis
+            );
+        }
+    }
+    let mut report_text = text;
     let _ = writeln!(
-        report,
-        "## Complex modes in {}–{} Hz (unstable or ζ < 0.01)\n\n{}\n{} unstable modes; minimum ζ = {:.4e}.\n",
-        r.band_hz[0],
-        r.band_hz[1],
-        analysis_table(r),
-        r.unstable_count,
-        r.min_effective_damping_ratio
-    );
-    let _ = writeln!(
-        report,
+        report_text,
         "## Friction threshold\n\n{threshold_text}\n\n## The paper's parameter studies\n\n{figures}"
     );
-    let _ = writeln!(report, "## Optimization\n\nobjective ({:?}) {:.4e} → {:.4e} in {} evaluations; optimum: {:?}\n\n![optimization history](optimization_history.svg)\n\n## FMUs\n\n`WheelRail-fmi2.fmu`, `WheelRail-fmi3.fmu`\n", result.objective_kind, result.initial.objective, result.optimum.objective, result.evaluations, result.optimum.parameters);
-    let _ = writeln!(report, "## Timings (s)\n\n{:?}\n", r.timings_s);
-    std::fs::write(out.join("report.md"), report).map_err(CliError::failure)?;
+    let _ = writeln!(report_text, "## Optimization\n\nobjective ({:?}) {:.4e} → {:.4e} in {} evaluations; optimum: {:?}\n\n![optimization history](optimization_history.svg)\n\n## FMUs\n\n`WheelRail-fmi2.fmu`, `WheelRail-fmi3.fmu`\n", result.objective_kind, result.initial.objective, result.optimum.objective, result.evaluations, result.optimum.parameters);
+    if let Some(r) = &report {
+        let _ = writeln!(report_text, "## Timings (s)\n\n{:?}\n", r.timings_s);
+    }
+    std::fs::write(out.join("report.md"), report_text).map_err(CliError::failure)?;
     say!(
         "\nfriction threshold: {threshold_text}\nreport: {}",
         out.join("report.md").display()
