@@ -149,6 +149,32 @@ pub fn analyze_model(model: &Model, opts: &AnalysisOptions<'_>) -> Result<ModelA
     )?;
     lap(&mut timings, "complex_modes", &mut clock);
     let names: Vec<&str> = opts.sensitivities.iter().map(String::as_str).collect();
+    let derivatives = crate::reduced::sensitivity::reduced_derivatives(&projected, p, &names);
+    let triples: Vec<QepEigen> = if names.is_empty() {
+        Vec::new()
+    } else {
+        complex
+            .modes
+            .iter()
+            .enumerate()
+            .map(|(i, mode)| QepEigen {
+                lambda: mode.lambda,
+                x: complex.right[i].clone(),
+                y: complex.left[i].clone(),
+                real: mode.real,
+                condition: mode.condition,
+            })
+            .collect()
+    };
+    let refs: Vec<&QepEigen> = triples.iter().collect();
+    let mut sensitivities = crate::reduced::sensitivity::mode_sensitivities(
+        &projected,
+        &refs,
+        &complex.all_lambda,
+        &cr,
+        &derivatives,
+    )
+    .into_iter();
     let mut mode_reports = Vec::new();
     for (i, mode) in complex.modes.iter().enumerate() {
         let split = splits.get(&i);
@@ -157,22 +183,7 @@ pub fn analyze_model(model: &Model, opts: &AnalysisOptions<'_>) -> Result<ModelA
             split.map(|s| s.label()).unwrap_or_default(),
             split.map_or(0.0, |s| s.part_fraction),
         );
-        if !names.is_empty() {
-            let eigen = QepEigen {
-                lambda: mode.lambda,
-                x: complex.right[i].clone(),
-                y: complex.left[i].clone(),
-                real: mode.real,
-                condition: mode.condition,
-            };
-            let sens = crate::reduced::sensitivity::mode_sensitivities(
-                &projected,
-                p,
-                &eigen,
-                &complex.all_lambda,
-                &cr,
-                &names,
-            );
+        if let Some(sens) = sensitivities.next().filter(|_| !names.is_empty()) {
             attach_sensitivities(&mut r, sens);
         }
         mode_reports.push(r);

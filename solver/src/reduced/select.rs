@@ -8,7 +8,7 @@
 //! keep their frictionless, damped eigenvalues and cannot become unstable; the modes that can are
 //! spanned by the rest.
 
-use super::sensitivity::mode_sensitivities;
+use super::sensitivity::{mode_sensitivities, reduced_derivatives};
 use super::{ReducedError, ReducedModel};
 use crate::model::Parameters;
 use crate::stability::{effective_damping_ratio, is_unstable, solve_qep, QepEigen, Sensitivity};
@@ -90,14 +90,24 @@ impl ReducedModel {
         let eig = solve_qep(self.mass.as_ref(), pm.c.as_ref(), pm.k.as_ref())
             .map_err(|e| ReducedError::Eigen(e.to_string()))?;
         let all: Vec<c64> = eig.iter().map(|e| e.lambda).collect();
-        let mut out: Vec<DetailedMode> = eig
+        let derivatives = reduced_derivatives(self, point, names);
+        let band: Vec<QepEigen> = eig
             .into_iter()
             .filter(|e| {
                 let f = e.lambda.im / (2.0 * PI);
                 !e.real && f >= self.band_hz[0] && f <= self.band_hz[1]
             })
-            .map(|e| {
-                let sensitivities = mode_sensitivities(self, point, &e, &all, &pm.c, names);
+            .collect();
+        let refs: Vec<&QepEigen> = band.iter().collect();
+        let sensitivities = if names.is_empty() {
+            vec![Vec::new(); band.len()]
+        } else {
+            mode_sensitivities(self, &refs, &all, &pm.c, &derivatives)
+        };
+        let mut out: Vec<DetailedMode> = band
+            .into_iter()
+            .zip(sensitivities)
+            .map(|(e, sensitivities)| {
                 let label = self.label_of(&e.x);
                 DetailedMode {
                     frequency_hz: e.lambda.im / (2.0 * PI),

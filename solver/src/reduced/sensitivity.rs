@@ -10,7 +10,8 @@ use super::ReducedModel;
 use crate::analysis::coefficients::effective_mu;
 use crate::contact::contact_stiffness;
 use crate::model::Parameters;
-use crate::stability::{sensitivity_dense, DenseDerivative, QepEigen, Sensitivity, SensitivityOptions};
+use crate::stability::sensitivity::classify;
+use crate::stability::{QepEigen, Sensitivity, SensitivityOptions};
 use crate::system::CONTACT_STIFFNESS;
 use faer::{c64, Mat};
 
@@ -59,34 +60,89 @@ pub fn reduced_derivative(proj: &ReducedModel, p: &Parameters, name: &str) -> Op
     }
 }
 
-/// dλ/dp of one reduced eigentriple for each parameter in `names` (None: no dependence).
-pub fn mode_sensitivities(
+/// [`reduced_derivative`] of each parameter in `names`, formed once for all the modes of a point.
+pub fn reduced_derivatives(
     proj: &ReducedModel,
     p: &Parameters,
-    eigen: &QepEigen,
-    all: &[c64],
-    damping: &Mat<f64>,
     names: &[&str],
-) -> Vec<(String, Option<Sensitivity>)> {
+) -> Vec<(String, Option<Derivative>)> {
     names
         .iter()
-        .map(|&name| {
-            let s = reduced_derivative(proj, p, name).map(|(dc, dk)| {
-                let d = DenseDerivative {
-                    dm: None,
-                    dc: dc.as_ref().map(|m| m.as_ref()),
-                    dk: dk.as_ref().map(|m| m.as_ref()),
-                };
-                sensitivity_dense(
-                    eigen,
-                    all,
-                    proj.mass.as_ref(),
-                    damping.as_ref(),
-                    &d,
-                    &SensitivityOptions::default(),
+        .map(|&name| (name.to_string(), reduced_derivative(proj, p, name)))
+        .collect()
+}
+
+/// $A[x_1 \dots x_k]$ for real $A$ (m × m) and complex columns $x_j$, as one real product.
+fn times_all(a: &Mat<f64>, xs: &Mat<f64>) -> Mat<f64> {
+    super::dense::mul(a.as_ref(), xs.as_ref())
+}
+
+/// Column j of `ax` (interleaved real and imaginary parts) as a complex vector dotted with
+/// $y^H$.
+fn dot_column(y: &faer::Col<c64>, ax: &Mat<f64>, j: usize) -> c64 {
+    (0..y.nrows())
+        .map(|i| y[i].conj() * c64::new(ax[(i, 2 * j)], ax[(i, 2 * j + 1)]))
+        .sum()
+}
+
+/// dλ/dp of the reduced eigentriples `modes` for each parameter of `derivatives` (from
+/// [`reduced_derivatives`]; None: no dependence), one list per mode. The products of each
+/// matrix with the right vectors of all the modes are one matrix product.
+pub fn mode_sensitivities(
+    proj: &ReducedModel,
+    modes: &[&QepEigen],
+    all: &[c64],
+    damping: &Mat<f64>,
+    derivatives: &[(String, Option<Derivative>)],
+) -> Vec<Vec<(String, Option<Sensitivity>)>> {
+    let n = proj.size();
+    let xs = Mat::from_fn(n, 2 * modes.len(), |i, j| {
+        let x = modes[j / 2].x[i];
+        if j % 2 == 0 {
+            x.re
+        } else {
+            x.im
+        }
+    });
+    let (mx, cx) = (times_all(&proj.mass, &xs), times_all(damping, &xs));
+    let dens: Vec<c64> = modes
+        .iter()
+        .enumerate()
+        .map(|(j, e)| dot_column(&e.y, &mx, j) * (e.lambda * 2.0) + dot_column(&e.y, &cx, j))
+        .collect();
+    let products: Vec<Option<Derivative>> = derivatives
+        .iter()
+        .map(|(_, d)| {
+            d.as_ref().map(|(dc, dk)| {
+                (
+                    dc.as_ref().map(|m| times_all(m, &xs)),
+                    dk.as_ref().map(|m| times_all(m, &xs)),
                 )
-            });
-            (name.to_string(), s)
+            })
+        })
+        .collect();
+    let opts = SensitivityOptions::default();
+    modes
+        .iter()
+        .enumerate()
+        .map(|(j, e)| {
+            derivatives
+                .iter()
+                .zip(&products)
+                .map(|((name, _), prod)| {
+                    let s = prod.as_ref().map(|(dcx, dkx)| {
+                        let mut num = c64::new(0.0, 0.0);
+                        if let Some(dcx) = dcx {
+                            num += dot_column(&e.y, dcx, j) * e.lambda;
+                        }
+                        if let Some(dkx) = dkx {
+                            num += dot_column(&e.y, dkx, j);
+                        }
+                        classify(e.lambda, num, dens[j], e.condition, all, &opts)
+                    });
+                    (name.clone(), s)
+                })
+                .collect()
         })
         .collect()
 }

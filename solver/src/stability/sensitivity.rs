@@ -83,7 +83,7 @@ pub fn damping_ratio_derivative(lambda: c64, dlambda: c64) -> f64 {
     -2.0 * (dlambda.re * im.abs() - lambda.re * d_abs_im) / (im * im)
 }
 
-fn classify(
+pub(crate) fn classify(
     lambda: c64,
     num: c64,
     den: c64,
