@@ -59,14 +59,6 @@ fn congruence(l: MatRef<'_, f64>, a: MatRef<'_, f64>) -> Mat<f64> {
     tt.transpose().to_owned()
 }
 
-/// $L^{-\top} v$ for complex $v$.
-fn back(l: MatRef<'_, f64>, v: &[c64]) -> Col<c64> {
-    let m = v.len();
-    let mut r = Mat::from_fn(m, 2, |i, j| if j == 0 { v[i].re } else { v[i].im });
-    solve_upper_triangular_in_place(l.transpose(), r.as_mut(), Par::Seq);
-    Col::from_fn(m, |i| c64::new(r[(i, 0)], r[(i, 1)]))
-}
-
 /// $A v$ for real $A$, complex $v$.
 pub(crate) fn real_times(a: MatRef<'_, f64>, v: &Col<c64>) -> Col<c64> {
     let mut out = Col::<c64>::zeros(a.nrows());
@@ -175,42 +167,82 @@ pub fn solve_qep(
         evd_params(big).into(),
     )
     .map_err(|_| StabilityError::NoConvergence)?;
-    let (nm, nc, nk) = (m.norm_l2(), c.norm_l2(), k.norm_l2());
-    let mut out = Vec::with_capacity(n + 1);
+    // One entry per eigenvalue (Im λ > 0 member of a pair): μ, its columns in faer's real form,
+    // whether it is real, whether the stored member is the conjugate.
+    let mut picked = Vec::with_capacity(n + 1);
     let mut i = 0;
     while i < big {
-        let (mu, re_col, im_col, real) = if si[i] == 0.0 {
-            (c64::new(sr[i], 0.0), i, None, true)
-        } else {
-            (c64::new(sr[i], si[i]), i, Some(i + 1), false)
-        };
-        // Vector of eigenvalue `mu` is re + j·im; flip to the Im > 0 member of the pair.
+        let real = si[i] == 0.0;
         let flip = !real && si[i] < 0.0;
-        let vec_of = |u: &Mat<f64>, row: usize| {
-            let im = im_col.map_or(0.0, |ic| u[(row, ic)]);
-            let v = c64::new(u[(row, re_col)], im);
-            if flip {
-                v.conj()
-            } else {
-                v
-            }
-        };
-        let mu = if flip { mu.conj() } else { mu };
-        let z: Vec<c64> = if mu.norm() <= 1.0 {
-            (0..n).map(|r| vec_of(&ur, r)).collect()
+        let mu = c64::new(sr[i], if real { 0.0 } else { si[i] });
+        picked.push((
+            if flip { mu.conj() } else { mu },
+            i,
+            (!real).then_some(i + 1),
+            real,
+            flip,
+        ));
+        i += if real { 1 } else { 2 };
+    }
+    let count = picked.len();
+    let vec_of = |u: &Mat<f64>, row: usize, (re_col, im_col, flip): (usize, Option<usize>, bool)| {
+        let v = c64::new(u[(row, re_col)], im_col.map_or(0.0, |ic| u[(row, ic)]));
+        if flip {
+            v.conj()
         } else {
-            (0..n).map(|r| vec_of(&ur, n + r) / mu).collect()
-        };
-        let w2: Vec<c64> = (0..n).map(|r| vec_of(&ul, n + r)).collect();
-        let lambda = mu * w0;
-        let mut x = back(l, &z);
-        let y = back(l, &w2);
-        let xn = x.norm_l2();
-        if xn > 0.0 {
-            x = &x * faer::Scale(c64::new(1.0 / xn, 0.0));
+            v
         }
-        let dq = real_times(m, &x) * faer::Scale(lambda * 2.0) + real_times(c, &x);
-        let d = dot_h(&y, &dq);
+    };
+    // Right and left vectors of the quadratic problem in the congruent coordinates, as
+    // interleaved real and imaginary columns, back-transformed together: x = L^{-T} z, y = L^{-T} w₂.
+    let mut xs = Mat::<f64>::zeros(n, 2 * count);
+    let mut ys = Mat::<f64>::zeros(n, 2 * count);
+    for (j, &(mu, re_col, im_col, _, flip)) in picked.iter().enumerate() {
+        let cols = (re_col, im_col, flip);
+        for r in 0..n {
+            let z = if mu.norm() <= 1.0 {
+                vec_of(&ur, r, cols)
+            } else {
+                vec_of(&ur, n + r, cols) / mu
+            };
+            let w = vec_of(&ul, n + r, cols);
+            (xs[(r, 2 * j)], xs[(r, 2 * j + 1)]) = (z.re, z.im);
+            (ys[(r, 2 * j)], ys[(r, 2 * j + 1)]) = (w.re, w.im);
+        }
+    }
+    drop((ul, ur));
+    solve_upper_triangular_in_place(l.transpose(), xs.as_mut(), Par::Seq);
+    solve_upper_triangular_in_place(l.transpose(), ys.as_mut(), Par::Seq);
+    let column = |a: &Mat<f64>, j: usize| Col::from_fn(n, |r| c64::new(a[(r, 2 * j)], a[(r, 2 * j + 1)]));
+    for j in 0..count {
+        let xn = column(&xs, j).norm_l2();
+        if xn > 0.0 {
+            for r in 0..n {
+                xs[(r, 2 * j)] /= xn;
+                xs[(r, 2 * j + 1)] /= xn;
+            }
+        }
+    }
+    let product = |a: MatRef<'_, f64>| {
+        let mut out = Mat::<f64>::zeros(n, 2 * count);
+        faer::linalg::matmul::matmul(out.as_mut(), faer::Accum::Replace, a, xs.as_ref(), 1.0, Par::Seq);
+        out
+    };
+    let (mx, cx) = (product(m), product(c));
+    let (nm, nc, nk) = (m.norm_l2(), c.norm_l2(), k.norm_l2());
+    let mut out = Vec::with_capacity(count);
+    for (j, &(mu, _, _, real, _)) in picked.iter().enumerate() {
+        let lambda = mu * w0;
+        let x = column(&xs, j);
+        let y = column(&ys, j);
+        // y^H (2λM + C) x
+        let d: c64 = (0..n)
+            .map(|r| {
+                let dq = c64::new(mx[(r, 2 * j)], mx[(r, 2 * j + 1)]) * (lambda * 2.0)
+                    + c64::new(cx[(r, 2 * j)], cx[(r, 2 * j + 1)]);
+                y[r].conj() * dq
+            })
+            .sum();
         let scale = lambda.norm_sqr() * nm + lambda.norm() * nc + nk;
         let denom = lambda.norm() * d.norm();
         let condition = if denom > 0.0 {
@@ -230,7 +262,6 @@ pub fn solve_qep(
             real,
             condition,
         });
-        i += if real { 1 } else { 2 };
     }
     Ok(out)
 }
