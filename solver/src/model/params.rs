@@ -110,8 +110,8 @@ parameter_table! {
         K_PL: Real = 1.0e7, "N/m", STIFF, "lateral primary-suspension stiffness holding each wheel hub";
         K_PX: Real = 2.0e7, "N/m", STIFF, "longitudinal primary-suspension stiffness holding each wheel hub";
         C_PV: Real = 1.0e4, "N s/m", STIFF, "vertical primary-suspension damping of each wheel hub";
-        C_PL: Real = 1.0e4, "N s/m", STIFF, "lateral primary-suspension damping of each wheel hub (the vertical damper's rate: loss factor 0.19 at the 29.8 Hz lateral hub mode, as of rubber axle-box guides)";
-        C_PX: Real = 1.0e4, "N s/m", STIFF, "longitudinal primary-suspension damping of each wheel hub (loss factor 0.13 at the 42.5 Hz longitudinal hub mode)";
+        C_PL: Real = 0.0, "N s/m", STIFF, "lateral primary-suspension damping of each wheel hub";
+        C_PX: Real = 0.0, "N s/m", STIFF, "longitudinal primary-suspension damping of each wheel hub";
     }
     "contact" {
         wheel_load: Real = 75000.0, "N", POS, "vertical force on each wheel from its axle box (static wheel load)";
