@@ -11,7 +11,9 @@
 use super::sensitivity::{mode_sensitivities, reduced_derivatives};
 use super::{ReducedError, ReducedModel};
 use crate::model::Parameters;
-use crate::stability::{effective_damping_ratio, is_unstable, solve_qep, QepEigen, Sensitivity};
+use crate::stability::{
+    effective_damping_ratio, is_unstable, solve_qep, solve_qep_right, QepEigen, Sensitivity,
+};
 use faer::{c64, Mat};
 use std::f64::consts::PI;
 
@@ -87,7 +89,13 @@ impl ReducedModel {
         names: &[&str],
     ) -> Result<Vec<DetailedMode>, ReducedError> {
         let pm = self.point_matrices(point)?;
-        let eig = solve_qep(self.mass.as_ref(), pm.c.as_ref(), pm.k.as_ref())
+        // Sensitivities need the left vectors; modes alone (sweeps) do not.
+        let solve = if names.is_empty() {
+            solve_qep_right
+        } else {
+            solve_qep
+        };
+        let eig = solve(self.mass.as_ref(), pm.c.as_ref(), pm.k.as_ref())
             .map_err(|e| ReducedError::Eigen(e.to_string()))?;
         let all: Vec<c64> = eig.iter().map(|e| e.lambda).collect();
         let derivatives = reduced_derivatives(self, point, names);

@@ -18,7 +18,7 @@ pub mod qep;
 pub mod sensitivity;
 
 pub use projection::{project, project_system, ReducedSystem};
-pub use qep::{evd_params, solve_qep, QepEigen, UNBLOCKED_SCHUR_MAX};
+pub use qep::{evd_params, solve_qep, solve_qep_right, QepEigen, UNBLOCKED_SCHUR_MAX};
 pub use sensitivity::{
     damping_ratio_derivative, sensitivity_dense, sensitivity_sparse, DenseDerivative, Sensitivity,
     SensitivityOptions, SparseDerivative,

@@ -126,6 +126,26 @@ pub fn solve_qep(
     c: MatRef<'_, f64>,
     k: MatRef<'_, f64>,
 ) -> Result<Vec<QepEigen>, StabilityError> {
+    solve_qep_with(m, c, k, true)
+}
+
+/// Eigenvalues and right vectors of the quadratic problem, without the left vectors (about 15 %
+/// less work): `y` is zero and `condition` infinite. For sweeps, which track modes by their
+/// right vectors and need no sensitivities.
+pub fn solve_qep_right(
+    m: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    k: MatRef<'_, f64>,
+) -> Result<Vec<QepEigen>, StabilityError> {
+    solve_qep_with(m, c, k, false)
+}
+
+fn solve_qep_with(
+    m: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    k: MatRef<'_, f64>,
+    left: bool,
+) -> Result<Vec<QepEigen>, StabilityError> {
     let n = m.nrows();
     check(m, n, "M_r")?;
     check(c, n, "C_r")?;
@@ -146,11 +166,19 @@ pub fn solve_qep(
         faer::diag::Diag::<f64>::zeros(big),
         faer::diag::Diag::<f64>::zeros(big),
     );
-    let (mut ul, mut ur) = (Mat::<f64>::zeros(big, big), Mat::<f64>::zeros(big, big));
+    let left_size = if left { big } else { 0 };
+    let (mut ul, mut ur) = (
+        Mat::<f64>::zeros(left_size, left_size),
+        Mat::<f64>::zeros(big, big),
+    );
     let par = Par::Seq;
     let scratch = evd_scratch::<f64>(
         big,
-        ComputeEigenvectors::Yes,
+        if left {
+            ComputeEigenvectors::Yes
+        } else {
+            ComputeEigenvectors::No
+        },
         ComputeEigenvectors::Yes,
         par,
         evd_params(big).into(),
@@ -160,7 +188,7 @@ pub fn solve_qep(
         a.as_ref(),
         sr.as_mut(),
         si.as_mut(),
-        Some(ul.as_mut()),
+        left.then_some(ul.as_mut()),
         Some(ur.as_mut()),
         par,
         MemStack::new(&mut mem),
@@ -205,9 +233,11 @@ pub fn solve_qep(
             } else {
                 vec_of(&ur, n + r, cols) / mu
             };
-            let w = vec_of(&ul, n + r, cols);
             (xs[(r, 2 * j)], xs[(r, 2 * j + 1)]) = (z.re, z.im);
-            (ys[(r, 2 * j)], ys[(r, 2 * j + 1)]) = (w.re, w.im);
+            if left {
+                let w = vec_of(&ul, n + r, cols);
+                (ys[(r, 2 * j)], ys[(r, 2 * j + 1)]) = (w.re, w.im);
+            }
         }
     }
     drop((ul, ur));
