@@ -15,6 +15,7 @@
 pub mod dense;
 pub mod lanczos;
 pub mod ldlt;
+mod plan;
 pub mod slicing;
 pub mod tall;
 
