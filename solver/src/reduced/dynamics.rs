@@ -24,7 +24,8 @@ use super::spectrum::{spectrum_from, ReducedSpectrum};
 use super::state_eigen::{mass_factor, state_eigen, StateEigen};
 use super::{dense, expm, truncate, ReducedError, ReducedModel};
 use crate::model::Parameters;
-use faer::Mat;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatRef, Par};
 
 /// The continuous-time state-space form at one parameter point.
 #[derive(Clone, Debug)]
@@ -208,25 +209,15 @@ pub struct Discretization {
 }
 
 impl Discretization {
-    /// One step from `x` with inputs `r` held constant.
+    /// One step from `x` with inputs `r` held constant: $\Phi x + \Gamma r$ as matrix products,
+    /// in which faer uses the widest vector instructions of the host (chosen at run time).
     pub fn step(&self, x: &[f64], r: &[f64]) -> Vec<f64> {
-        let mut out = vec![0.0; x.len()];
-        for (j, &xj) in x.iter().enumerate() {
-            if xj != 0.0 {
-                let col = self.phi.col(j);
-                for (i, o) in out.iter_mut().enumerate() {
-                    *o += col[i] * xj;
-                }
-            }
-        }
-        for (j, &rj) in r.iter().enumerate() {
-            if rj != 0.0 {
-                for (i, o) in out.iter_mut().enumerate() {
-                    *o += self.gamma[(i, j)] * rj;
-                }
-            }
-        }
-        out
+        let mut out = Mat::<f64>::zeros(x.len(), 1);
+        let xs = MatRef::from_column_major_slice(x, x.len(), 1);
+        let rs = MatRef::from_column_major_slice(r, r.len(), 1);
+        matmul(out.as_mut(), Accum::Replace, self.phi.as_ref(), xs, 1.0, Par::Seq);
+        matmul(out.as_mut(), Accum::Add, self.gamma.as_ref(), rs, 1.0, Par::Seq);
+        out.col(0).iter().copied().collect()
     }
 }
 
