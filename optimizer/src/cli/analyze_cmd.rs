@@ -38,6 +38,9 @@ pub fn apply_band(model: &mut Model, band: Option<&str>) -> Result<(), CliError>
 
 pub fn run(args: AnalyzeArgs) -> CliResult {
     super::output::reserve_stdout_for(args.json.as_deref());
+    if let Some(file) = &args.reduced {
+        return super::analyze_reduced::run(&args, file);
+    }
     let mut model = load_model(&args.source)?;
     apply_band(&mut model, args.band.as_deref())?;
     let sensitivities = if args.sensitivities {

@@ -184,6 +184,10 @@ pub struct AnalyzeArgs {
     /// Write the complex mode shapes in the band as ParaView files (mode_NNN.vtu, mode.pvd) to DIR.
     #[arg(long, value_name = "DIR", conflicts_with = "matrices")]
     pub vtu: Option<PathBuf>,
+    /// Evaluate the reduced model FILE (from `wheelrail reduce`) at its nominal point with the
+    /// --set overrides, instead of a full analysis: seconds instead of minutes, no residuals.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["matrices", "vtu", "band"])]
+    pub reduced: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]

@@ -2,6 +2,7 @@
 //! 2 invalid input (refused before any work).
 
 mod analyze_cmd;
+mod analyze_reduced;
 mod args;
 mod export_cmd;
 mod fmu_cmd;

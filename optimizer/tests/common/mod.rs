@@ -115,11 +115,15 @@ pub fn fmu(version: FmiVersion) -> &'static Path {
     })
 }
 
-/// The synthetic reduced model written as a .wrm file.
+/// The synthetic reduced model written as a .wrm file (once per test process).
 pub fn reduced_file() -> PathBuf {
-    scratch_file("synthetic.wrm", |out| {
-        wheelrail_fmu::synthetic::reduced_model()
-            .save(out)
-            .expect("save the synthetic model")
+    static FILE: OnceLock<PathBuf> = OnceLock::new();
+    FILE.get_or_init(|| {
+        scratch_file("synthetic.wrm", |out| {
+            wheelrail_fmu::synthetic::reduced_model()
+                .save(out)
+                .expect("save the synthetic model")
+        })
     })
+    .clone()
 }

@@ -8,6 +8,7 @@ pub mod deflection;
 pub mod labels;
 pub mod projector;
 pub mod reduce;
+pub mod reduced_report;
 pub mod report;
 
 pub use projector::project_structured;
@@ -63,9 +64,14 @@ fn lap(timings: &mut BTreeMap<String, f64>, stage: &str, start: &mut Instant) {
 }
 
 fn parameters_map(model: &Model) -> BTreeMap<String, f64> {
+    parameter_values(&model.params)
+}
+
+/// Every parameter of the vocabulary with its value at `p`.
+pub(crate) fn parameter_values(p: &crate::model::Parameters) -> BTreeMap<String, f64> {
     SPECS
         .iter()
-        .map(|s| (s.name.to_string(), model.params.get(s.name).unwrap_or(f64::NAN)))
+        .map(|s| (s.name.to_string(), p.get(s.name).unwrap_or(f64::NAN)))
         .collect()
 }
 
@@ -248,19 +254,30 @@ fn mode_report(mode: &crate::stability::ComplexMode, label: String, part_fractio
 }
 
 fn attach_sensitivities(r: &mut ModeReport, sens: Vec<(String, Option<Sensitivity>)>) {
+    let (map, near) = sensitivity_maps(sens);
+    r.d_lambda = Some(map);
+    r.near_coalescence = near;
+}
+
+/// `d_lambda` (name → [d Re λ, d Im λ] per unit of the parameter; zero where the model does not
+/// depend on it) and the names whose derivative is flagged near a coalescence.
+pub(crate) fn sensitivity_maps(
+    sens: Vec<(String, Option<Sensitivity>)>,
+) -> (BTreeMap<String, [f64; 2]>, Vec<String>) {
     let mut map = BTreeMap::new();
+    let mut near = Vec::new();
     for (name, s) in sens {
         match s {
             Some(Sensitivity::Simple { dlambda, .. }) => {
                 map.insert(name, [dlambda.re, dlambda.im]);
             }
-            Some(Sensitivity::NearCoalescence { .. }) => r.near_coalescence.push(name),
+            Some(Sensitivity::NearCoalescence { .. }) => near.push(name),
             None => {
                 map.insert(name, [0.0, 0.0]);
             }
         }
     }
-    r.d_lambda = Some(map);
+    (map, near)
 }
 
 /// Largest dense problem solved directly (all modes: the projection is then exact).
