@@ -2,13 +2,15 @@
 //! unstable, i.e. where $h(p) = \max_k \operatorname{Re}\lambda_k(p)$ crosses zero from below,
 //! scanning from `from` towards `to`.
 //!
-//! Method: a coarse scan brackets the first sign change; safeguarded Newton steps on
+//! Method: a coarse scan (its points evaluated in parallel, one chunk per round of threads)
+//! brackets the first sign change; safeguarded Newton steps on
 //! $d\operatorname{Re}\lambda/dp$ of the most unstable mode refine it, falling back to an Illinois
 //! secant step or bisection whenever Newton leaves the bracket, has no derivative (flagged near a
 //! coalescence) or the bracket fails to halve. Stops when the Newton step or the bracket is below
 //! `rel_tol·|p|`.
 
 use crate::model::{with_value, Evaluation, ModelEvalError, Point, StabilityModel};
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// Settings of [`find_threshold`].
@@ -144,16 +146,24 @@ pub fn find_threshold(
     let mut prev = sample(model, base, param, from, false)?;
     let unstable_at_from = prev.eval.unstable_count();
     let mut bracket = None;
-    for p in scan_points(from, to, opts.scan_steps, opts.log)
+    // The scan runs in chunks of one point per thread, in order, and stops after the chunk
+    // that holds the first sign change.
+    let points: Vec<f64> = scan_points(from, to, opts.scan_steps, opts.log)
         .into_iter()
         .skip(1)
-    {
-        let s = sample(model, base, param, p, false)?;
-        if prev.h <= 0.0 && s.h > 0.0 {
-            bracket = Some((prev.clone(), s));
-            break;
+        .collect();
+    'scan: for chunk in points.chunks(rayon::current_num_threads().max(1)) {
+        let samples: Vec<Sample> = chunk
+            .par_iter()
+            .map(|&p| sample(model, base, param, p, false))
+            .collect::<Result<_, _>>()?;
+        for s in samples {
+            if prev.h <= 0.0 && s.h > 0.0 {
+                bracket = Some((prev.clone(), s));
+                break 'scan;
+            }
+            prev = s;
         }
-        prev = s;
     }
     let Some((stable, unstable)) = bracket else {
         return Err(ThresholdError::NoCrossing {
