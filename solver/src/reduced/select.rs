@@ -12,7 +12,7 @@ use super::sensitivity::{mode_sensitivities, reduced_derivatives};
 use super::{ReducedError, ReducedModel};
 use crate::model::Parameters;
 use crate::stability::{
-    effective_damping_ratio, is_unstable, solve_qep, solve_qep_right, QepEigen, Sensitivity,
+    effective_damping_ratio, is_unstable, solve_qep_right, solve_qep_unrefined, QepEigen, Sensitivity,
 };
 use faer::{c64, Mat};
 use std::f64::consts::PI;
@@ -93,7 +93,7 @@ impl ReducedModel {
         let solve = if names.is_empty() {
             solve_qep_right
         } else {
-            solve_qep
+            solve_qep_unrefined
         };
         let eig = solve(self.mass.as_ref(), pm.c.as_ref(), pm.k.as_ref())
             .map_err(|e| ReducedError::Eigen(e.to_string()))?;

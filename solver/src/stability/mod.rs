@@ -15,10 +15,14 @@
 
 pub mod projection;
 pub mod qep;
+pub mod refine;
 pub mod sensitivity;
 
 pub use projection::{project, project_system, ReducedSystem};
-pub use qep::{evd_params, solve_qep, solve_qep_right, QepEigen, UNBLOCKED_SCHUR_MAX};
+pub use qep::{
+    evd_params, solve_qep, solve_qep_band, solve_qep_right, solve_qep_unrefined, QepEigen,
+    UNBLOCKED_SCHUR_MAX,
+};
 pub use sensitivity::{
     damping_ratio_derivative, sensitivity_dense, sensitivity_sparse, DenseDerivative, Sensitivity,
     SensitivityOptions, SparseDerivative,
@@ -189,7 +193,7 @@ pub fn complex_modes_projected(
 ) -> Result<ComplexModes, StabilityError> {
     check_band(band_hz)?;
     let kr = reduced.stiffness();
-    let eig = solve_qep(reduced.m.as_ref(), reduced.c.as_ref(), kr.as_ref())?;
+    let eig = solve_qep_band(reduced.m.as_ref(), reduced.c.as_ref(), kr.as_ref(), band_hz)?;
     let all_lambda: Vec<c64> = eig.iter().map(|e| e.lambda).collect();
     let mut picked: Vec<QepEigen> = eig
         .into_iter()

@@ -15,7 +15,7 @@
 //!
 //! $$\kappa(\lambda) = \frac{(|\lambda|^2\|M\| + |\lambda|\|C\| + \|K\|)\,\|x\|\,\|y\|}{|\lambda|\,|y^H(2\lambda M + C)x|}.$$
 
-use super::StabilityError;
+use super::{refine, StabilityError};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{evd_real, evd_scratch, ComputeEigenvectors, EvdParams};
 use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
@@ -120,24 +120,57 @@ pub fn evd_params(dim: usize) -> EvdParams {
     p
 }
 
-/// All eigentriples of the quadratic problem (see the module docs).
+/// All eigentriples of the quadratic problem (see the module docs), the vectors of poor or
+/// dependent clusters recomputed ([`super::refine`]).
 pub fn solve_qep(
     m: MatRef<'_, f64>,
     c: MatRef<'_, f64>,
     k: MatRef<'_, f64>,
 ) -> Result<Vec<QepEigen>, StabilityError> {
-    solve_qep_with(m, c, k, true)
+    solve_qep_with(m, c, k, true, Refine::All)
+}
+
+/// [`solve_qep`] with the cluster refinement restricted to eigenvalues whose frequency
+/// Im λ / 2π lies in `band_hz` (each refined cluster costs a complex LU of the problem's size).
+pub fn solve_qep_band(
+    m: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    k: MatRef<'_, f64>,
+    band_hz: (f64, f64),
+) -> Result<Vec<QepEigen>, StabilityError> {
+    solve_qep_with(m, c, k, true, Refine::Band(band_hz))
+}
+
+/// [`solve_qep`] without the cluster refinement, for repeated evaluations (the reduced model's
+/// sensitivities): modes in tight clusters, whose vectors it would repair, have their
+/// derivatives withheld as near a coalescence anyway, and each refined cluster costs a complex
+/// LU of the problem's size (about 0.5 s at 1 000 coordinates).
+pub fn solve_qep_unrefined(
+    m: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    k: MatRef<'_, f64>,
+) -> Result<Vec<QepEigen>, StabilityError> {
+    solve_qep_with(m, c, k, true, Refine::Nothing)
 }
 
 /// Eigenvalues and right vectors of the quadratic problem, without the left vectors (about 15 %
-/// less work): `y` is zero and `condition` infinite. For sweeps, which track modes by their
-/// right vectors and need no sensitivities.
+/// less work) and without the cluster refinement: `y` is zero and `condition` infinite. For
+/// sweeps, which track modes by their right vectors and need no sensitivities.
 pub fn solve_qep_right(
     m: MatRef<'_, f64>,
     c: MatRef<'_, f64>,
     k: MatRef<'_, f64>,
 ) -> Result<Vec<QepEigen>, StabilityError> {
-    solve_qep_with(m, c, k, false)
+    solve_qep_with(m, c, k, false, Refine::Nothing)
+}
+
+/// Which clusters [`refine::refine_poor_vectors`] may recompute.
+#[derive(Clone, Copy, PartialEq)]
+enum Refine {
+    All,
+    /// Frequencies Im λ / 2π in this band (Hz).
+    Band((f64, f64)),
+    Nothing,
 }
 
 fn solve_qep_with(
@@ -145,7 +178,9 @@ fn solve_qep_with(
     c: MatRef<'_, f64>,
     k: MatRef<'_, f64>,
     left: bool,
+    refinement: Refine,
 ) -> Result<Vec<QepEigen>, StabilityError> {
+    let refinement = if left { refinement } else { Refine::Nothing };
     let n = m.nrows();
     check(m, n, "M_r")?;
     check(c, n, "C_r")?;
@@ -259,8 +294,14 @@ fn solve_qep_with(
         out
     };
     let (mx, cx) = (product(m), product(c));
+    let kx = if refinement == Refine::Nothing {
+        Mat::zeros(0, 0)
+    } else {
+        product(k)
+    };
     let (nm, nc, nk) = (m.norm_l2(), c.norm_l2(), k.norm_l2());
     let mut out = Vec::with_capacity(count);
+    let mut rho = Vec::with_capacity(count);
     for (j, &(mu, _, _, real, _)) in picked.iter().enumerate() {
         let lambda = mu * w0;
         let x = column(&xs, j);
@@ -273,6 +314,9 @@ fn solve_qep_with(
                 y[r].conj() * dq
             })
             .sum();
+        if refinement != Refine::Nothing {
+            rho.push(residual(lambda, j, (&mx, &cx, &kx)));
+        }
         let scale = lambda.norm_sqr() * nm + lambda.norm() * nc + nk;
         let denom = lambda.norm() * d.norm();
         let condition = if denom > 0.0 {
@@ -293,5 +337,35 @@ fn solve_qep_with(
             condition,
         });
     }
+    if refinement != Refine::Nothing {
+        let relevant = |l: c64| match refinement {
+            Refine::Band((lo, hi)) => {
+                let f = l.im / (2.0 * std::f64::consts::PI);
+                f >= lo && f <= hi
+            }
+            _ => true,
+        };
+        refine::refine_poor_vectors(refine::Pencil { m, c, k }, &mut out, &rho, &relevant);
+    }
     Ok(out)
+}
+
+/// ρ = ‖(λ²M + λC + K)x‖ / (|λ|²‖Mx‖ + |λ|‖Cx‖ + ‖Kx‖) of vector `j`, from the products MX, CX, KX
+/// of the interleaved real and imaginary columns.
+fn residual(lambda: c64, j: usize, (mx, cx, kx): (&Mat<f64>, &Mat<f64>, &Mat<f64>)) -> f64 {
+    let at = |a: &Mat<f64>, r: usize| c64::new(a[(r, 2 * j)], a[(r, 2 * j + 1)]);
+    let (mut res, mut sm, mut sc, mut sk) = (0.0, 0.0, 0.0, 0.0);
+    for r in 0..mx.nrows() {
+        let (m, c, k) = (at(mx, r), at(cx, r), at(kx, r));
+        res += (lambda * lambda * m + lambda * c + k).norm_sqr();
+        sm += m.norm_sqr();
+        sc += c.norm_sqr();
+        sk += k.norm_sqr();
+    }
+    let scale = lambda.norm_sqr() * sm.sqrt() + lambda.norm() * sc.sqrt() + sk.sqrt();
+    if scale > 0.0 {
+        res.sqrt() / scale
+    } else {
+        0.0
+    }
 }
