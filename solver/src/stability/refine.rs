@@ -42,16 +42,12 @@ pub(crate) struct Pencil<'a> {
 }
 
 impl Pencil<'_> {
-    fn at(&self, l: c64, dm: f64, dc: f64, dk: f64) -> Mat<c64> {
-        let (a, b) = (l * l * dm, l * dc);
-        Mat::from_fn(self.m.nrows(), self.m.ncols(), |i, j| {
-            a * self.m[(i, j)] + b * self.c[(i, j)] + c64::new(dk * self.k[(i, j)], 0.0)
-        })
-    }
-
     /// $Q(\lambda) = \lambda^2 M + \lambda C + K$.
     fn q(&self, l: c64) -> Mat<c64> {
-        self.at(l, 1.0, 1.0, 1.0)
+        let l2 = l * l;
+        Mat::from_fn(self.m.nrows(), self.m.ncols(), |i, j| {
+            l2 * self.m[(i, j)] + l * self.c[(i, j)] + c64::new(self.k[(i, j)], 0.0)
+        })
     }
 
     /// $Q'(\lambda) = 2\lambda M + C$.
