@@ -50,12 +50,10 @@ impl Pencil<'_> {
         })
     }
 
-    /// $Q'(\lambda) = 2\lambda M + C$.
-    fn dq(&self, l: c64) -> Mat<c64> {
-        let two_l = l * 2.0;
-        Mat::from_fn(self.m.nrows(), self.m.ncols(), |i, j| {
-            two_l * self.m[(i, j)] + c64::new(self.c[(i, j)], 0.0)
-        })
+    /// $Q'(\lambda) Z = (2\lambda M + C) Z$, from real matrix products.
+    fn dq_times(&self, l: c64, z: MatRef<'_, c64>) -> Mat<c64> {
+        let (mz, cz) = (times_many(self.m, z), times_many(self.c, z));
+        Mat::from_fn(mz.nrows(), mz.ncols(), |i, j| l * 2.0 * mz[(i, j)] + cz[(i, j)])
     }
 
     /// ρ of the pair (λ, x), see the module docs.
@@ -143,10 +141,9 @@ pub(crate) fn refine_cluster(
 ) -> Option<Vec<(c64, Col<c64>)>> {
     let k = vectors.ncols();
     let sigma = if adjoint { shift.sigma.conj() } else { shift.sigma };
-    let dq = p.dq(sigma);
     let mut z = orthonormal(vectors);
     for _ in 0..SWEEPS {
-        let rhs = &dq * &z;
+        let rhs = p.dq_times(sigma, z.as_ref());
         let w = if adjoint {
             shift.lu.solve_adjoint(&rhs)
         } else {
@@ -305,9 +302,8 @@ fn biorthogonalize(p: Pencil<'_>, eig: &mut [super::QepEigen], members: &[usize]
     let dqx: Vec<Col<c64>> = members
         .iter()
         .map(|&i| {
-            let (l, x) = (eig[i].lambda, &eig[i].x);
-            let (mx, cx) = (times(p.m, x), times(p.c, x));
-            Col::from_fn(n, |r| l * 2.0 * mx[r] + cx[r])
+            let q = p.dq_times(eig[i].lambda, eig[i].x.as_mat());
+            Col::from_fn(n, |r| q[(r, 0)])
         })
         .collect();
     let y = Mat::from_fn(n, k, |r, c| eig[members[c]].y[r]);
