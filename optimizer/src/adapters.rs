@@ -95,6 +95,18 @@ impl StabilityModel for ReducedStability {
         Ok(Evaluation { modes })
     }
 
+    fn evaluate_spectrum(&self, point: &Point) -> Result<Evaluation, ModelEvalError> {
+        self.count.fetch_add(1, Ordering::Relaxed);
+        let m = point_model(&self.model.nominal, point)?;
+        let values = self.model.band_eigenvalues(&m.params).map_err(reduced_error)?;
+        Ok(Evaluation {
+            modes: values
+                .into_iter()
+                .map(|l| Mode::new(Complex64::new(l.re, l.im), ""))
+                .collect(),
+        })
+    }
+
     fn evaluations(&self) -> usize {
         self.count.load(Ordering::Relaxed)
     }

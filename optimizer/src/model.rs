@@ -148,7 +148,16 @@ pub trait StabilityModel: Sync {
     /// Modes in the band at `point`, each with dλ/dp for the names in `wrt` (in that order).
     fn evaluate(&self, point: &Point, wrt: &[String]) -> Result<Evaluation, ModelEvalError>;
 
-    /// Number of evaluations so far (every call of [`StabilityModel::evaluate`]).
+    /// The eigenvalues in the band at `point`, for callers that need neither vectors nor
+    /// sensitivities (stability maps, threshold scans). A mode's `vector` and `gradient` may be
+    /// `None` and its label empty. By default a full [`StabilityModel::evaluate`]; a model that
+    /// can skip its eigenvectors overrides it.
+    fn evaluate_spectrum(&self, point: &Point) -> Result<Evaluation, ModelEvalError> {
+        self.evaluate(point, &[])
+    }
+
+    /// Number of evaluations so far (every call of [`StabilityModel::evaluate`] or
+    /// [`StabilityModel::evaluate_spectrum`]).
     fn evaluations(&self) -> usize;
 }
 

@@ -109,12 +109,22 @@ impl Sweep {
     }
 }
 
+/// What [`evaluate_all`] computes at each point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Detail {
+    /// Modes with their vectors (for tracking by MAC), no sensitivities.
+    Vectors,
+    /// Eigenvalues only ([`StabilityModel::evaluate_spectrum`]).
+    Spectrum,
+}
+
 /// Evaluates `points` in parallel (no sensitivities), with a progress bar titled `what`.
 pub fn evaluate_all(
     model: &dyn StabilityModel,
     points: &[Vec<(String, f64)>],
     what: &str,
     progress: bool,
+    detail: Detail,
 ) -> Result<Vec<Evaluation>, ModelEvalError> {
     let bar = if progress && std::io::stderr().is_terminal() {
         ProgressBar::new(points.len() as u64)
@@ -128,7 +138,10 @@ pub fn evaluate_all(
     let out = points
         .par_iter()
         .map(|p| {
-            let e = model.evaluate(p, &[]);
+            let e = match detail {
+                Detail::Vectors => model.evaluate(p, &[]),
+                Detail::Spectrum => model.evaluate_spectrum(p),
+            };
             bar.inc(1);
             e
         })
@@ -146,7 +159,13 @@ pub fn sweep(
 ) -> Result<Sweep, ModelEvalError> {
     let values = axis.values();
     let points: Vec<_> = values.iter().map(|v| with_value(base, &axis.name, *v)).collect();
-    let evals = evaluate_all(model, &points, &format!("sweep {}", axis.name), opts.progress)?;
+    let evals = evaluate_all(
+        model,
+        &points,
+        &format!("sweep {}", axis.name),
+        opts.progress,
+        Detail::Vectors,
+    )?;
     let tracks = track_modes(&evals, opts.mac_min);
     let n_tracks = tracks.iter().map(Vec::len).max().unwrap_or(0);
     let mut track_labels = vec![String::new(); n_tracks];
@@ -290,7 +309,7 @@ pub fn stability_map(
         })
         .collect();
     let what = format!("map {} × {}", axis1.name, axis2.name);
-    let evals = evaluate_all(model, &points, &what, opts.progress)?;
+    let evals = evaluate_all(model, &points, &what, opts.progress, Detail::Spectrum)?;
     let rows = |f: &dyn Fn(&Evaluation) -> f64| -> Vec<Vec<f64>> {
         evals
             .chunks(v2.len())

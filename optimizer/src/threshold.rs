@@ -94,8 +94,12 @@ fn sample(
     p: f64,
     grad: bool,
 ) -> Result<Sample, ModelEvalError> {
-    let wrt = if grad { vec![param.to_string()] } else { vec![] };
-    let eval = model.evaluate(&with_value(base, param, p), &wrt)?;
+    let point = with_value(base, param, p);
+    let eval = if grad {
+        model.evaluate(&point, &[param.to_string()])?
+    } else {
+        model.evaluate_spectrum(&point)?
+    };
     let worst = eval.most_unstable();
     let h = eval.stability_margin();
     let dh = worst
@@ -209,6 +213,10 @@ fn refine(
     let mut width = (b.p - a.p).abs();
     // The iterate that drives Newton: start from the unstable end with a derivative.
     let mut current = sample(model, base, param, b.p, true)?;
+    if current.h > 0.0 {
+        // The scan's sample holds eigenvalues only; the crossing mode's label needs this one.
+        b = current.clone();
+    }
     for _ in 0..opts.max_iter {
         let (lo, hi) = (a.p.min(b.p), a.p.max(b.p));
         let newton = current

@@ -165,3 +165,64 @@ fn result_json_has_the_documented_keys() {
     assert!(v["initial"]["objective"].is_number());
     assert!(v["full_model_check"].is_null());
 }
+
+/// Two uncoupled oscillators (ω = 10 and 20 rad/s): the first with a fixed dashpot
+/// (ζ = −2 Re λ/|Im λ| = c/ω = 0.02), the second with the design variable `c2` (ζ = c2/20 ≥ 0.1
+/// over its bounds). The worst mode is the
+/// first whatever `c2` is.
+fn insensitive_problem() -> (wheelrail::toys::DenseToy, Problem) {
+    let mut toy = wheelrail::toys::DenseToy::new(2);
+    toy.k0[(0, 0)] = 100.0;
+    toy.k0[(1, 1)] = 400.0;
+    toy.c0[(0, 0)] = 0.2;
+    let c2 = toy.parameter("c2", 4.0);
+    toy.c_terms.push((
+        c2,
+        faer::Mat::from_fn(2, 2, |i, j| f64::from(u8::from(i == 1 && j == 1))),
+    ));
+    let problem = Problem {
+        design: vec![DesignVariable {
+            name: "c2".into(),
+            lower: 2.0,
+            upper: 20.0,
+            log: true,
+            initial: 4.0,
+        }],
+        scenarios: vec![Scenario { overrides: vec![] }],
+        objective: ObjectiveKind::DampingRatio,
+        limits: Default::default(),
+    };
+    (toy, problem)
+}
+
+#[test]
+fn a_worst_mode_the_design_cannot_move_is_named_in_the_stop_reason() {
+    let (toy, problem) = insensitive_problem();
+    let r = minimize_sqp(&toy, &problem, &[], &SqpOptions::default()).unwrap();
+    // ζ = c/ω_d, ω_d = (ω² − c²/4)^½
+    let zeta1 = 0.2 / (100.0f64 - 0.01).sqrt();
+    assert!(
+        (r.optimum.objective + zeta1).abs() < 1e-9,
+        "{}",
+        r.optimum.objective
+    );
+    assert!(r.converged);
+    assert!(
+        r.stop_reason.contains("cannot move it") && r.stop_reason.contains("dof 1"),
+        "{}",
+        r.stop_reason
+    );
+    // Where the design does move the worst mode, the sentence is absent.
+    let sens = minimize_sqp(
+        &friction_toy(),
+        &two_variable_problem(ObjectiveKind::DampingRatio),
+        &[],
+        &SqpOptions::default(),
+    )
+    .unwrap();
+    assert!(
+        !sens.stop_reason.contains("cannot move it"),
+        "{}",
+        sens.stop_reason
+    );
+}

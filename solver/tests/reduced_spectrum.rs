@@ -3,7 +3,8 @@
 //! corrections (a reduced mass that is not the identity). At every point (among them two at
 //! which a former eigen-solve did not finish in minutes) each mode in the band solves
 //! the quadratic problem to a backward error below 1e-6 and no larger than that of the QEP
-//! solver of `evaluate_detailed`, whose eigenvalues both paths reproduce. Prints the time per
+//! solver of `evaluate_detailed`, whose eigenvalues both paths reproduce, as does the
+//! eigenvalues-only `band_eigenvalues` (one per mode, none missing or extra). Prints the time per
 //! point: `cargo test --release -p wheelrail-solver --test reduced_spectrum -- --ignored --nocapture`
 use faer::c64;
 use std::time::Instant;
@@ -72,13 +73,16 @@ fn reduced_eigen_solve_converges_with_small_backward_error() {
         points.push(p);
     }
     println!(
-        "{:>3} {:>5} {:>6} {:>6} {:>12} {:>12} {:>10} {:>10}",
-        "pt", "mu", "modes", "unst", "evaluate s", "prepare s", "max berr", "QEP berr"
+        "{:>3} {:>5} {:>6} {:>6} {:>12} {:>12} {:>12} {:>10} {:>10}",
+        "pt", "mu", "modes", "unst", "evaluate s", "values s", "prepare s", "max berr", "QEP berr"
     );
     for (k, p) in points.iter().enumerate() {
         let t = Instant::now();
         let spectrum = reduced.evaluate(p).expect("evaluate");
         let t_eval = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let values = reduced.band_eigenvalues(p).expect("eigenvalues");
+        let t_values = t.elapsed().as_secs_f64();
         let t = Instant::now();
         let mut sim = Simulator::new();
         let prepared = sim.prepare(&reduced, p).expect("prepare").clone();
@@ -86,6 +90,18 @@ fn reduced_eigen_solve_converges_with_small_backward_error() {
         assert_eq!(prepared.modes.len(), spectrum.modes.len());
         let detailed = reduced.evaluate_detailed(p, &[]).expect("detailed");
         assert_eq!(detailed.len(), spectrum.modes.len(), "point {k}");
+        assert_eq!(values.len(), spectrum.modes.len(), "point {k}: eigenvalues only");
+        for m in &spectrum.modes {
+            let lam = c64::new(m.real, m.imag);
+            let nearest = values
+                .iter()
+                .map(|v| (v - lam).norm() / lam.norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                nearest < 1e-8,
+                "point {k}: {lam} missing from the eigenvalues-only solve ({nearest:e})"
+            );
+        }
         let (mut worst, mut worst_qep) = (0.0f64, 0.0f64);
         for (m, d) in spectrum.modes.iter().zip(&detailed) {
             let lam = c64::new(m.real, m.imag);
@@ -104,7 +120,7 @@ fn reduced_eigen_solve_converges_with_small_backward_error() {
             assert!(gap < 1e-8, "point {k}: {lam} vs QEP solver {}", d.eigen.lambda);
         }
         println!(
-            "{k:>3} {:>5.2} {:>6} {:>6} {t_eval:>12.3} {t_prep:>12.3} {worst:>10.1e} {worst_qep:>10.1e}",
+            "{k:>3} {:>5.2} {:>6} {:>6} {t_eval:>12.3} {t_values:>12.3} {t_prep:>12.3} {worst:>10.1e} {worst_qep:>10.1e}",
             p.mu,
             spectrum.modes.len(),
             spectrum.unstable_count

@@ -13,7 +13,7 @@ use super::{CliError, CliResult};
 use std::fmt::Write as _;
 use std::path::Path;
 use wheelrail::adapters::ReducedStability;
-use wheelrail::optimize::Problem;
+use wheelrail::optimize::{ModelCheck, Problem};
 use wheelrail::sweep::{stability_map, sweep, Axis, Sweep, SweepOptions};
 use wheelrail::threshold::{find_threshold, ThresholdOptions};
 use wheelrail_fmu::FmiVersion;
@@ -135,6 +135,11 @@ fn run_figure(model: &ReducedStability, fig: &Figure, out: &Path) -> Result<Swee
         .map_err(CliError::Failure)?;
     Ok(s)
 }
+
+/// Why the study's optimum is not confirmed with the full model (`optimization.json`).
+const STUDY_NOT_CHECKED: &str =
+    "the study optimizes on the reduced model only: confirming the optimum takes one full \
+     analysis per scenario (minutes each on the default model); `wheelrail optimize` does it";
 
 /// Points per axis of the study's two-parameter chart.
 const MAP_STEPS: usize = 6;
@@ -285,7 +290,10 @@ pub fn run(args: StudyArgs) -> CliResult {
     );
     progress("optimization (reduced model)");
     let problem = Problem::default_fastener();
-    let result = optimize(&model, reduced.clone(), &problem, false)?;
+    let mut result = optimize(&model, reduced.clone(), &problem, false)?;
+    result.full_model_check = Some(ModelCheck::Skipped {
+        skipped: STUDY_NOT_CHECKED.into(),
+    });
     write_json(&out.join("optimization.json"), &result)?;
     super::plot_locus::history_chart(
         &out.join("optimization_history.svg"),
@@ -331,7 +339,7 @@ pub fn run(args: StudyArgs) -> CliResult {
         report_text,
         "## Friction threshold\n\n{threshold_text}\n\n## The paper's parameter studies\n\n{figures}"
     );
-    let _ = writeln!(report_text, "## Optimization\n\nobjective ({:?}) {:.4e} → {:.4e} in {} evaluations; optimum: {:?}\n\n![optimization history](optimization_history.svg)\n\n## FMUs\n\n`WheelRail-fmi2.fmu`, `WheelRail-fmi3.fmu`\n", result.objective_kind, result.initial.objective, result.optimum.objective, result.evaluations, result.optimum.parameters);
+    let _ = writeln!(report_text, "## Optimization\n\nobjective ({:?}) {:.4e} → {:.4e} in {} evaluations ({}); optimum: {:?}; not confirmed with the full model: {}.\n\n![optimization history](optimization_history.svg)\n\n## FMUs\n\n`WheelRail-fmi2.fmu`, `WheelRail-fmi3.fmu`\n", result.objective_kind, result.initial.objective, result.optimum.objective, result.evaluations, result.stop_reason, result.optimum.parameters, STUDY_NOT_CHECKED);
     if let Some(r) = &report {
         let _ = writeln!(report_text, "## Timings (s)\n\n{:?}\n", r.timings_s);
     }

@@ -145,7 +145,7 @@ pub fn minimize_sqp_with(
     let mut radius = opts.radius0;
     let mut bundle: Vec<Cut> = Vec::new();
     let mut iterations = 0;
-    let mut stop = "iteration limit reached";
+    let mut stop = String::from("iteration limit reached");
     let mut converged = false;
     while iterations < opts.max_iter {
         iterations += 1;
@@ -172,14 +172,17 @@ pub fn minimize_sqp_with(
         let Ok(step) = qp::solve(&sp) else {
             radius *= 0.25;
             if radius < opts.radius_min {
-                stop = "trust region below radius_min (subproblem failures)";
+                stop = "trust region below radius_min (subproblem failures)".into();
                 break;
             }
             continue;
         };
         let pred = phi - (cur.objective + step.model);
         if pred <= opts.pred_tol * (1.0 + phi.abs()) {
-            stop = "predicted reduction below tolerance";
+            stop = "predicted reduction below tolerance".into();
+            if let Some(why) = insensitive_worst(&cur, problem) {
+                stop = format!("{stop}; {why}");
+            }
             converged = true;
             break;
         }
@@ -222,7 +225,7 @@ pub fn minimize_sqp_with(
             evaluations: model.evaluations() - start,
         });
         if radius < opts.radius_min {
-            stop = "trust region below radius_min";
+            stop = "trust region below radius_min".into();
             converged = true;
             break;
         }
@@ -236,10 +239,39 @@ pub fn minimize_sqp_with(
         evaluations: model.evaluations() - start,
         iterations,
         converged,
-        stop_reason: stop,
+        stop_reason: &stop,
         history,
     }
     .build())
+}
+
+/// Relative first-order change over the design box below which the worst mode counts as
+/// unaffected by the design.
+const INSENSITIVE_REL: f64 = 1e-3;
+
+/// When the worst piece at `cur` hardly depends on the design (its first-order change over the
+/// whole unit box, Σ|∂f/∂z_i|, below [`INSENSITIVE_REL`]·|f|), a sentence that says so: no design
+/// in the bounds can then improve the objective much, whatever the other modes do.
+fn insensitive_worst(cur: &PointEval, problem: &Problem) -> Option<String> {
+    let piece = &cur.pieces[cur.worst()?];
+    let change: f64 = piece.grad.as_ref()?.iter().map(|g| g.abs()).sum();
+    (change <= INSENSITIVE_REL * piece.value.abs()).then(|| {
+        format!(
+            "the worst mode ({}, {:.2} Hz, scenario {} of {}) changes by at most {change:.1e} over the whole \
+             design box to first order (objective {:.3e}): the design variables {} cannot move it",
+            if piece.label.is_empty() { "unlabelled" } else { &piece.label },
+            piece.lambda.im.abs() / (2.0 * std::f64::consts::PI),
+            piece.scenario + 1,
+            problem.scenarios.len(),
+            piece.value,
+            problem
+                .design
+                .iter()
+                .map(|d| d.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    })
 }
 
 /// Cutting planes from a rejected trial z + d_T, moved to the current point: offset

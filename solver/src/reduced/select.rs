@@ -12,7 +12,8 @@ use super::sensitivity::{mode_sensitivities, reduced_derivatives};
 use super::{ReducedError, ReducedModel};
 use crate::model::Parameters;
 use crate::stability::{
-    effective_damping_ratio, is_unstable, solve_qep_right, solve_qep_unrefined, QepEigen, Sensitivity,
+    effective_damping_ratio, is_unstable, qep_eigenvalues, solve_qep_right, solve_qep_unrefined, QepEigen,
+    Sensitivity,
 };
 use faer::{c64, Mat};
 use std::f64::consts::PI;
@@ -129,6 +130,23 @@ impl ReducedModel {
             .collect();
         out.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
         Ok(out)
+    }
+
+    /// The eigenvalues λ (rad/s, Im λ > 0) in the band at `point`, by increasing frequency, without
+    /// vectors: the same eigenvalues as [`ReducedModel::evaluate_detailed`] for less than half
+    /// its work.
+    pub fn band_eigenvalues(&self, point: &Parameters) -> Result<Vec<c64>, ReducedError> {
+        let pm = self.point_matrices(point)?;
+        let mut values: Vec<c64> = qep_eigenvalues(self.mass.as_ref(), pm.c.as_ref(), pm.k.as_ref())
+            .map_err(|e| ReducedError::Eigen(e.to_string()))?
+            .into_iter()
+            .filter(|l| {
+                let f = l.im / (2.0 * PI);
+                l.im > 0.0 && f >= self.band_hz[0] && f <= self.band_hz[1]
+            })
+            .collect();
+        values.sort_by(|a, b| a.im.total_cmp(&b.im));
+        Ok(values)
     }
 
     /// Label of the basis vector with the largest share of a reduced eigenvector.

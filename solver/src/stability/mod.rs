@@ -20,7 +20,7 @@ pub mod sensitivity;
 
 pub use projection::{project, project_system, ReducedSystem};
 pub use qep::{
-    evd_params, solve_qep, solve_qep_band, solve_qep_right, solve_qep_unrefined, QepEigen,
+    evd_params, qep_eigenvalues, solve_qep, solve_qep_band, solve_qep_right, solve_qep_unrefined, QepEigen,
     UNBLOCKED_SCHUR_MAX,
 };
 pub use sensitivity::{

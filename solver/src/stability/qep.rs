@@ -164,6 +164,73 @@ pub fn solve_qep_right(
     solve_qep_with(m, c, k, false, Refine::Nothing)
 }
 
+/// The scaled companion matrix of the quadratic problem (see the module docs), its time scale
+/// ω₀ and the Cholesky factor of M; `None` for an empty problem.
+struct Companion {
+    a: Mat<f64>,
+    w0: f64,
+    l: faer::linalg::solvers::Llt<f64>,
+}
+
+fn companion(
+    m: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    k: MatRef<'_, f64>,
+) -> Result<Option<Companion>, StabilityError> {
+    let n = m.nrows();
+    check(m, n, "M_r")?;
+    check(c, n, "C_r")?;
+    check(k, n, "K_r")?;
+    if n == 0 {
+        return Ok(None);
+    }
+    let ms = Mat::from_fn(n, n, |i, j| 0.5 * (m[(i, j)] + m[(j, i)]));
+    let llt = ms
+        .llt(Side::Lower)
+        .map_err(|_| StabilityError::MassNotPositiveDefinite)?;
+    let kt = congruence(llt.L(), k);
+    let ct = congruence(llt.L(), c);
+    let (a, w0) = scaled_companion(&kt, &ct);
+    Ok(Some(Companion { a, w0, l: llt }))
+}
+
+/// The eigenvalues of the quadratic problem alone, of a conjugate pair the member with
+/// Im λ > 0 (real ones once each), without any vector: the Schur form without its Schur vectors,
+/// about 40 % of the work of [`solve_qep_right`]. For stability maps and threshold scans, which
+/// need only the spectrum.
+pub fn qep_eigenvalues(
+    m: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    k: MatRef<'_, f64>,
+) -> Result<Vec<c64>, StabilityError> {
+    let Some(Companion { a, w0, .. }) = companion(m, c, k)? else {
+        return Ok(Vec::new());
+    };
+    let big = a.nrows();
+    let (mut sr, mut si) = (
+        faer::diag::Diag::<f64>::zeros(big),
+        faer::diag::Diag::<f64>::zeros(big),
+    );
+    let no = ComputeEigenvectors::No;
+    let scratch = evd_scratch::<f64>(big, no, no, Par::Seq, evd_params(big).into());
+    let mut mem = MemBuffer::try_new(scratch).map_err(|_| StabilityError::NoConvergence)?;
+    evd_real(
+        a.as_ref(),
+        sr.as_mut(),
+        si.as_mut(),
+        None,
+        None,
+        Par::Seq,
+        MemStack::new(&mut mem),
+        evd_params(big).into(),
+    )
+    .map_err(|_| StabilityError::NoConvergence)?;
+    Ok((0..big)
+        .filter(|&i| si[i] >= 0.0)
+        .map(|i| c64::new(sr[i], si[i]) * w0)
+        .collect())
+}
+
 /// Which clusters [`refine::refine_poor_vectors`] may recompute.
 #[derive(Clone, Copy, PartialEq)]
 enum Refine {
@@ -181,21 +248,11 @@ fn solve_qep_with(
     refinement: Refine,
 ) -> Result<Vec<QepEigen>, StabilityError> {
     let refinement = if left { refinement } else { Refine::Nothing };
-    let n = m.nrows();
-    check(m, n, "M_r")?;
-    check(c, n, "C_r")?;
-    check(k, n, "K_r")?;
-    if n == 0 {
+    let Some(Companion { a, w0, l: llt }) = companion(m, c, k)? else {
         return Ok(Vec::new());
-    }
-    let ms = Mat::from_fn(n, n, |i, j| 0.5 * (m[(i, j)] + m[(j, i)]));
-    let llt = ms
-        .llt(Side::Lower)
-        .map_err(|_| StabilityError::MassNotPositiveDefinite)?;
+    };
+    let n = m.nrows();
     let l = llt.L();
-    let kt = congruence(l, k);
-    let ct = congruence(l, c);
-    let (a, w0) = scaled_companion(&kt, &ct);
     let big = 2 * n;
     let (mut sr, mut si) = (
         faer::diag::Diag::<f64>::zeros(big),
@@ -293,7 +350,12 @@ fn solve_qep_with(
         faer::linalg::matmul::matmul(out.as_mut(), faer::Accum::Replace, a, xs.as_ref(), 1.0, Par::Seq);
         out
     };
-    let (mx, cx) = (product(m), product(c));
+    // y^H(2λM + C)x needs MX and CX only when there are left vectors.
+    let (mx, cx) = if left {
+        (product(m), product(c))
+    } else {
+        (Mat::zeros(n, 2 * count), Mat::zeros(n, 2 * count))
+    };
     let kx = if refinement == Refine::Nothing {
         Mat::zeros(0, 0)
     } else {
