@@ -71,6 +71,13 @@ fn study_writes_every_result_and_a_report_showing_each_plot() {
         optimum <= initial,
         "the optimum {optimum} is worse than the start {initial}"
     );
+    // The study does not confirm the optimum with full analyses, and says so.
+    assert!(
+        opt["full_model_check"]["skipped"].is_string(),
+        "{}",
+        opt["full_model_check"]
+    );
+    assert!(report.contains("not confirmed with the full model"));
     for fmu in ["WheelRail-fmi2.fmu", "WheelRail-fmi3.fmu"] {
         let bytes = std::fs::read(out.join(fmu)).unwrap();
         assert_eq!(&bytes[..2], b"PK", "{fmu} is a zip archive");

@@ -178,8 +178,9 @@ pub fn minimize_sqp_with(
             continue;
         };
         let pred = phi - (cur.objective + step.model);
-        if pred <= opts.pred_tol * (1.0 + phi.abs()) {
-            stop = "predicted reduction below tolerance".into();
+        let tol = opts.pred_tol * (1.0 + phi.abs());
+        if pred <= tol {
+            stop = format!("predicted reduction below tolerance ({pred:.2e} ≤ {tol:.2e})");
             if let Some(why) = insensitive_worst(&cur, problem) {
                 stop = format!("{stop}; {why}");
             }
