@@ -38,6 +38,17 @@ pub(crate) struct Dropped {
 
 /// Eigenvalues with $|\lambda| > 2\pi f_{cut}$ and their projectors, from the eigen-decomposition
 /// `eig` of the state matrix (with left vectors).
+///
+/// The dropped eigenvalues come in clusters (the same static correction at each of the four
+/// wheels), inside which the left vectors, computed one by one, are not bi-orthogonal to the
+/// right ones: the sum of rank-one terms $v_k w_k^H/(w_k^H v_k)$ is then no projector
+/// ($P^2 \ne P$) and leaves spurious slow modes in the truncated dynamics. The dropped set is
+/// therefore bi-orthogonalized as a whole: with $V$, $W$ its right and left vectors (one member of
+/// each conjugate pair) and $G = W^H V$,
+/// $P_D = s\,\mathrm{Re}(V G^{-1} W^H)$, $A P_D = s\,\mathrm{Re}(V\Lambda G^{-1} W^H)$,
+/// $A_D^+ = s\,\mathrm{Re}(V\Lambda^{-1} G^{-1} W^H)$, s = 2 for the pairs and 1 for the real
+/// eigenvalues (taken as a separate set). $P_D^2 = P_D$ then holds to rounding, and
+/// $P_D v = 0$ for every retained eigenvector v (their left vectors are orthogonal to it).
 pub(crate) fn dropped_above(eig: &StateEigen, f_cut_hz: f64) -> Result<Dropped, ReducedError> {
     let left = eig
         .left
@@ -45,44 +56,113 @@ pub(crate) fn dropped_above(eig: &StateEigen, f_cut_hz: f64) -> Result<Dropped, 
         .ok_or_else(|| ReducedError::Eigen("truncation needs left eigenvectors".into()))?;
     let ns = eig.values.len();
     let cut = 2.0 * PI * f_cut_hz;
-    let mut projector = Mat::<f64>::zeros(ns, ns);
-    let mut a_part = Mat::<f64>::zeros(ns, ns);
-    let mut pseudo_inverse = Mat::<f64>::zeros(ns, ns);
-    let (mut count, mut max_growth_rate) = (0usize, f64::NEG_INFINITY);
+    let (mut pairs, mut reals) = (Vec::new(), Vec::new());
     let mut j = 0;
     while j < ns {
         let lam = eig.values[j];
         let pair = lam.im != 0.0 && j + 1 < ns;
         if lam.norm() > cut {
-            let v = eig.right.col(j);
-            let w = left.col(j);
-            let wv: Complex64 = (0..ns).map(|i| w[i].conj() * v[i]).sum();
-            if wv.norm() == 0.0 || !wv.is_finite() {
-                return Err(ReducedError::Eigen("defective eigenvalue above the basis".into()));
+            if pair {
+                pairs.push(j);
+            } else {
+                reals.push(j);
             }
-            // A conjugate pair contributes twice the real part of one member's term.
-            let weight = if pair { 2.0 } else { 1.0 };
-            for c in 0..ns {
-                let wc = w[c].conj() / wv;
-                for r in 0..ns {
-                    let p = v[r] * wc;
-                    projector[(r, c)] += weight * p.re;
-                    a_part[(r, c)] += weight * (p * lam).re;
-                    pseudo_inverse[(r, c)] += weight * (p / lam).re;
-                }
-            }
-            count += if pair { 2 } else { 1 };
-            max_growth_rate = max_growth_rate.max(lam.re);
         }
         j += if pair { 2 } else { 1 };
     }
-    Ok(Dropped {
-        count,
-        max_growth_rate,
-        projector,
-        a_part,
-        pseudo_inverse,
-    })
+    let mut dropped = Dropped {
+        count: 2 * pairs.len() + reals.len(),
+        max_growth_rate: pairs
+            .iter()
+            .chain(&reals)
+            .map(|&k| eig.values[k].re)
+            .fold(f64::NEG_INFINITY, f64::max),
+        projector: Mat::zeros(ns, ns),
+        a_part: Mat::zeros(ns, ns),
+        pseudo_inverse: Mat::zeros(ns, ns),
+    };
+    for (set, weight) in [(&pairs, 2.0), (&reals, 1.0)] {
+        add_biorthogonal_terms(eig, left, set, weight, &mut dropped)?;
+    }
+    Ok(dropped)
+}
+
+/// Adds the terms of the eigenvalues `set` (columns of `eig`) to `out` (see [`dropped_above`]).
+fn add_biorthogonal_terms(
+    eig: &StateEigen,
+    left: &Mat<Complex64>,
+    set: &[usize],
+    weight: f64,
+    out: &mut Dropped,
+) -> Result<(), ReducedError> {
+    if set.is_empty() {
+        return Ok(());
+    }
+    let ns = eig.values.len();
+    let g = Mat::from_fn(set.len(), set.len(), |a, b| {
+        (0..ns)
+            .map(|i| left[(i, set[a])].conj() * eig.right[(i, set[b])])
+            .sum()
+    });
+    let g_inv =
+        inverse(&g).ok_or_else(|| ReducedError::Eigen("defective eigenvalue above the basis".into()))?;
+    // Rows of G⁻¹ W^H.
+    let rows = Mat::from_fn(set.len(), ns, |a, i| {
+        (0..set.len())
+            .map(|b| g_inv[(a, b)] * left[(i, set[b])].conj())
+            .sum::<Complex64>()
+    });
+    for (a, &k) in set.iter().enumerate() {
+        let lam = eig.values[k];
+        for c in 0..ns {
+            let wc = rows[(a, c)];
+            for r in 0..ns {
+                let p = eig.right[(r, k)] * wc;
+                out.projector[(r, c)] += weight * p.re;
+                out.a_part[(r, c)] += weight * (p * lam).re;
+                out.pseudo_inverse[(r, c)] += weight * (p / lam).re;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Inverse of a small complex matrix by Gauss–Jordan elimination with partial pivoting (`None`
+/// when a pivot vanishes or the result is not finite).
+fn inverse(g: &Mat<Complex64>) -> Option<Mat<Complex64>> {
+    let n = g.nrows();
+    let mut a = g.clone();
+    let mut inv = Mat::from_fn(n, n, |i, j| Complex64::new(f64::from(u8::from(i == j)), 0.0));
+    for col in 0..n {
+        let pivot = (col..n).max_by(|&x, &y| a[(x, col)].norm().total_cmp(&a[(y, col)].norm()))?;
+        if a[(pivot, col)].norm() == 0.0 {
+            return None;
+        }
+        for j in 0..n {
+            let (t, u) = (a[(col, j)], inv[(col, j)]);
+            a[(col, j)] = a[(pivot, j)];
+            inv[(col, j)] = inv[(pivot, j)];
+            a[(pivot, j)] = t;
+            inv[(pivot, j)] = u;
+        }
+        let p = a[(col, col)].inv();
+        for j in 0..n {
+            a[(col, j)] *= p;
+            inv[(col, j)] *= p;
+        }
+        for r in 0..n {
+            let f = a[(r, col)];
+            if r != col && f.norm() != 0.0 {
+                for j in 0..n {
+                    let (ac, ic) = (a[(col, j)], inv[(col, j)]);
+                    a[(r, j)] -= f * ac;
+                    inv[(r, j)] -= f * ic;
+                }
+            }
+        }
+    }
+    let finite = inv.col_iter().all(|c| c.iter().all(|v| v.is_finite()));
+    finite.then_some(inv)
 }
 
 #[cfg(test)]
@@ -159,6 +239,77 @@ mod tests {
             (truncated - exact).abs() < 1e-9 * exact.abs(),
             "{truncated} vs {exact}"
         );
+    }
+
+    /// Two identical copies of [`two_modes`], mixed by a rotation so that neither is aligned
+    /// with the coordinates: the unstable 5 kHz eigenvalue is exactly double.
+    fn two_copies() -> StateSpace {
+        let one = two_modes();
+        let (k1, c1) = (
+            one.a.as_ref().submatrix(2, 0, 2, 2).to_owned(),
+            one.a.as_ref().submatrix(2, 2, 2, 2).to_owned(),
+        );
+        let (cs, sn) = (0.6f64, 0.8f64);
+        // R mixes DOF 1 with 3 and 2 with 4; R is orthogonal, so M = I stays the identity.
+        let r = Mat::from_fn(4, 4, |i, j| match (i, j) {
+            (0, 0) | (1, 1) | (2, 2) | (3, 3) => cs,
+            (0, 2) | (1, 3) => -sn,
+            (2, 0) | (3, 1) => sn,
+            _ => 0.0,
+        });
+        let block =
+            |b: &Mat<f64>| Mat::from_fn(4, 4, |i, j| if i / 2 == j / 2 { b[(i % 2, j % 2)] } else { 0.0 });
+        let rot =
+            |b: &Mat<f64>| dense::mul(dense::mul(r.as_ref(), block(b).as_ref()).as_ref(), r.transpose());
+        let (k, c) = (rot(&k1), rot(&c1));
+        let a = Mat::from_fn(8, 8, |i, j| match (i < 4, j < 4) {
+            (true, true) => 0.0,
+            (true, false) => f64::from(u8::from(j - 4 == i)),
+            (false, true) => k[(i - 4, j)],
+            (false, false) => c[(i - 4, j - 4)],
+        });
+        let b = Mat::from_fn(8, 1, |i, _| [0.0, 0.0, 0.0, 0.0, 1.0, 0.5, -0.3, 0.2][i]);
+        let cy = Mat::from_fn(1, 8, |_, j| [1.0, 2.0, -1.0, 0.5, 0.0, 0.0, 0.0, 0.0][j]);
+        let d = Mat::from_fn(1, 1, |_, _| 0.25);
+        StateSpace::from_matrices(a, b, cy, d, one.omega_scale)
+    }
+
+    /// With the dropped eigenvalue repeated, P_D is still a projector, annihilates the retained
+    /// eigenvectors, and the truncated A has the retained eigenvalues and zeros only (no spurious
+    /// growth left by a sum of rank-one terms that is no projector).
+    #[test]
+    fn a_repeated_dropped_eigenvalue_gives_a_projector() {
+        let full = two_copies();
+        let eig = full.eigen(true).unwrap();
+        let p = dropped_above(&eig, 1000.0).unwrap();
+        assert_eq!(p.count, 4);
+        let pp = dense::mul(p.projector.as_ref(), p.projector.as_ref());
+        let mut defect = pp.clone();
+        dense::axpy(&mut defect, -1.0, &p.projector);
+        assert!(
+            defect.norm_l2() < 1e-10 * p.projector.norm_l2(),
+            "|P² − P| = {:e}, |P| = {:e}",
+            defect.norm_l2(),
+            p.projector.norm_l2()
+        );
+        let mut cut = two_copies();
+        cut.truncate_above(1000.0).unwrap();
+        let before = eigenvalues(&full.a);
+        let after = eigenvalues(&cut.a);
+        let low: Vec<_> = before.iter().filter(|l| l.norm() < 2.0 * PI * 1000.0).collect();
+        assert_eq!(low.len(), 4);
+        for l in &low {
+            let kept = after
+                .iter()
+                .map(|m| (m - *l).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(kept < 1e-8 * l.norm(), "{l} lost: {after:?}");
+        }
+        let zeros = after
+            .iter()
+            .filter(|m| m.norm() < 1e-6 * 2.0 * PI * 1000.0)
+            .count();
+        assert_eq!(zeros, 4, "{after:?}");
     }
 
     #[test]
