@@ -2,6 +2,8 @@
 //! runs inside an FMU, which must not start a global thread pool in its host process.
 
 use faer::linalg::matmul::matmul;
+use faer::traits::math_utils::abs;
+use faer::traits::ComplexField;
 use faer::{Accum, Mat, MatRef, Par};
 
 /// `a · b`.
@@ -20,22 +22,22 @@ pub fn axpy(y: &mut Mat<f64>, alpha: f64, x: &Mat<f64>) {
     }
 }
 
-/// LU factors with partial pivoting, PA = LU.
-pub struct Lu {
-    lu: Mat<f64>,
+/// LU factors with partial pivoting, PA = LU, of a real or complex matrix.
+pub struct Lu<T: ComplexField<Real = f64> = f64> {
+    lu: Mat<T>,
     fwd: Vec<usize>,
     bwd: Vec<usize>,
 }
 
-impl Lu {
+impl<T: ComplexField<Real = f64>> Lu<T> {
     /// Factors `a`; `None` when a pivot is zero or not finite (singular or invalid matrix).
-    pub fn new(a: MatRef<'_, f64>) -> Option<Lu> {
+    pub fn new(a: MatRef<'_, T>) -> Option<Lu<T>> {
         let n = a.nrows();
         assert_eq!(n, a.ncols(), "LU of a non-square matrix");
         let mut lu = a.to_owned();
         let mut fwd = vec![0usize; n];
         let mut bwd = vec![0usize; n];
-        let scratch = faer::linalg::lu::partial_pivoting::factor::lu_in_place_scratch::<usize, f64>(
+        let scratch = faer::linalg::lu::partial_pivoting::factor::lu_in_place_scratch::<usize, T>(
             n,
             n,
             Par::Seq,
@@ -51,15 +53,16 @@ impl Lu {
             stack,
             Default::default(),
         );
-        let scale = (0..n).map(|i| lu[(i, i)].abs()).fold(0.0, f64::max);
-        if (0..n).any(|i| !lu[(i, i)].is_finite() || lu[(i, i)].abs() <= 1e-300 + 1e-15 * scale) {
+        let pivot = |i: usize| abs(&lu[(i, i)]);
+        let scale = (0..n).map(pivot).fold(0.0, f64::max);
+        if (0..n).any(|i| !pivot(i).is_finite() || pivot(i) <= 1e-300 + 1e-15 * scale) {
             return None;
         }
         Some(Lu { lu, fwd, bwd })
     }
 
     /// Solves `A X = b`.
-    pub fn solve(&self, b: MatRef<'_, f64>) -> Mat<f64> {
+    pub fn solve(&self, b: MatRef<'_, T>) -> Mat<T> {
         let n = self.lu.nrows();
         let mut x = Mat::zeros(n, b.ncols());
         let perm = faer::perm::PermRef::new_checked(&self.fwd, &self.bwd, n);

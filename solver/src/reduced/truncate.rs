@@ -104,8 +104,9 @@ fn add_biorthogonal_terms(
             .map(|i| left[(i, set[a])].conj() * eig.right[(i, set[b])])
             .sum()
     });
-    let g_inv =
-        inverse(&g).ok_or_else(|| ReducedError::Eigen("defective eigenvalue above the basis".into()))?;
+    let g_inv = super::dense::Lu::new(g.as_ref())
+        .map(|lu| lu.solve(Mat::<Complex64>::identity(set.len(), set.len()).as_ref()))
+        .ok_or_else(|| ReducedError::Eigen("defective eigenvalue above the basis".into()))?;
     // Rows of G⁻¹ W^H.
     let rows = Mat::from_fn(set.len(), ns, |a, i| {
         (0..set.len())
@@ -125,44 +126,6 @@ fn add_biorthogonal_terms(
         }
     }
     Ok(())
-}
-
-/// Inverse of a small complex matrix by Gauss–Jordan elimination with partial pivoting (`None`
-/// when a pivot vanishes or the result is not finite).
-fn inverse(g: &Mat<Complex64>) -> Option<Mat<Complex64>> {
-    let n = g.nrows();
-    let mut a = g.clone();
-    let mut inv = Mat::from_fn(n, n, |i, j| Complex64::new(f64::from(u8::from(i == j)), 0.0));
-    for col in 0..n {
-        let pivot = (col..n).max_by(|&x, &y| a[(x, col)].norm().total_cmp(&a[(y, col)].norm()))?;
-        if a[(pivot, col)].norm() == 0.0 {
-            return None;
-        }
-        for j in 0..n {
-            let (t, u) = (a[(col, j)], inv[(col, j)]);
-            a[(col, j)] = a[(pivot, j)];
-            inv[(col, j)] = inv[(pivot, j)];
-            a[(pivot, j)] = t;
-            inv[(pivot, j)] = u;
-        }
-        let p = a[(col, col)].inv();
-        for j in 0..n {
-            a[(col, j)] *= p;
-            inv[(col, j)] *= p;
-        }
-        for r in 0..n {
-            let f = a[(r, col)];
-            if r != col && f.norm() != 0.0 {
-                for j in 0..n {
-                    let (ac, ic) = (a[(col, j)], inv[(col, j)]);
-                    a[(r, j)] -= f * ac;
-                    inv[(r, j)] -= f * ic;
-                }
-            }
-        }
-    }
-    let finite = inv.col_iter().all(|c| c.iter().all(|v| v.is_finite()));
-    finite.then_some(inv)
 }
 
 #[cfg(test)]
