@@ -153,9 +153,9 @@ impl Instance {
         Ok(Status::Ok)
     }
 
-    pub fn snapshot(&self) -> Snapshot {
+    pub fn snapshot(&mut self) -> Snapshot {
         Snapshot {
-            data: self.model.data.clone(),
+            data: self.model.snapshot_data(),
             state: self.state,
             start_time: self.start_time,
             stop_time: self.stop_time,
@@ -169,7 +169,7 @@ impl Instance {
                 self.prefix
             ));
         }
-        self.model.data = s.data.clone();
+        self.model.restore_data(s.data.clone());
         self.state = s.state;
         self.start_time = s.start_time;
         self.stop_time = s.stop_time;

@@ -59,6 +59,9 @@ pub enum Phase {
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModelData {
     pub values: Vec<f64>,
+    /// The dynamic state x = [q; q̇] (2N) as of the last [`WheelRail::snapshot_data`] or
+    /// [`WheelRail::restore_data`]: while the model steps, the live state is held by its simulator
+    /// (in modal coordinates), and only its length is used here.
     pub x: Vec<f64>,
     pub time: f64,
     pub growth_index: f64,
@@ -87,11 +90,13 @@ impl WheelRail {
             time: 0.0,
             growth_index: 0.0,
         };
+        let mut sim = Simulator::new();
+        sim.set_state(data.x.clone());
         Ok(WheelRail {
             reduced,
             table,
             data,
-            sim: Simulator::new(),
+            sim,
         })
     }
 
@@ -103,6 +108,31 @@ impl WheelRail {
             time: 0.0,
             growth_index: 0.0,
         };
+        self.sim.set_state(self.data.x.clone());
+    }
+
+    /// The dynamic state x = [q; q̇] (2N).
+    pub fn state(&self) -> Vec<f64> {
+        self.sim.state()
+    }
+
+    /// A copy of the model's data with its current dynamic state (for an FMU state). The live
+    /// state is re-expressed from that copy, as [`WheelRail::restore_data`] does, so that this
+    /// instance and one restored from the copy continue bit for bit alike (the round trip through
+    /// the state coordinates changes the modal coordinates by rounding).
+    pub fn snapshot_data(&mut self) -> ModelData {
+        let x = self.state();
+        self.sim.set_state(x.clone());
+        ModelData {
+            x,
+            ..self.data.clone()
+        }
+    }
+
+    /// Restores data of [`WheelRail::snapshot_data`].
+    pub fn restore_data(&mut self, data: ModelData) {
+        self.sim.set_state(data.x.clone());
+        self.data = data;
     }
 
     pub fn table(&self) -> &[Variable] {
@@ -228,6 +258,7 @@ impl WheelRail {
                 x[k] = d * v[k] / sep;
             }
         }
+        self.sim.set_state(x.clone());
         self.data.x = x;
         self.data.time = start;
         self.data.growth_index = 0.0;
@@ -239,14 +270,12 @@ impl WheelRail {
         let point = self.point();
         let growth = self.sim.prepare(&self.reduced, &point)?.max_growth_rate;
         let r = self.inputs();
-        let x = self.sim.step(&self.reduced, &point, &self.data.x, &r, h)?;
-        if x.iter().any(|v| !v.is_finite()) {
+        if !self.sim.step(&self.reduced, &point, &r, h)? {
             return Err(ModelError::Overflow {
                 time: self.data.time,
                 growth_index: self.data.growth_index,
             });
         }
-        self.data.x = x;
         self.data.time += h;
         self.data.growth_index += growth.max(0.0) * h;
         self.update_outputs()
@@ -268,7 +297,7 @@ impl WheelRail {
         let dominant_hz = dominant.map_or(0.0, |m| m.frequency_hz);
         let unstable = s.unstable_count as f64;
         let wavelength = s.dominant_unstable_frequency_hz.map_or(0.0, |f| speed / f);
-        let forces = self.sim.outputs(&self.data.x, &r);
+        let forces = self.sim.outputs(&r);
         let out = &mut self.data.values;
         out[vr::MIN_ZETA as usize] = min_zeta;
         out[vr::MAX_GROWTH as usize] = max_growth;
@@ -311,7 +340,7 @@ mod tests {
         }
         let e = failure.expect("the response overflows");
         assert!(matches!(e, ModelError::Overflow { .. }), "{e}");
-        assert!(m.data.x.iter().all(|v| v.is_finite()));
+        assert!(m.state().iter().all(|v| v.is_finite()));
         let force = m.get(vr::CONTACT_FORCE, VarType::Real).unwrap();
         assert!(force.is_finite());
     }

@@ -41,7 +41,10 @@ fn exact_step_equals_fine_rk4() {
         let x0 = [1e-6, -2e-6, 3e-3, 1e-3];
         let r = [2e-6];
         let h = 1e-3;
-        let exact = sim.step(&model, &p, &x0, &r, h).unwrap();
+        sim.set_state(x0.to_vec());
+        assert!(sim.step(&model, &p, &r, h).unwrap());
+        assert!(sim.is_modal(), "{:?}", sim.modal_sizes());
+        let exact = sim.state();
         let reference = rk4(&ss, &x0, &r, h, 20_000);
         let scale = reference.iter().map(|v| v.abs()).fold(0.0, f64::max);
         for (a, b) in exact.iter().zip(&reference) {
@@ -50,17 +53,41 @@ fn exact_step_equals_fine_rk4() {
     }
 }
 
+/// The state carried from one parameter point to another (a change of μ between steps) leaves
+/// the modal coordinates of the first point as the state it represents: two steps at two points
+/// equal the two fine RK4 integrations in sequence.
+#[test]
+fn a_change_of_point_between_steps_carries_the_state() {
+    let model = common::oscillator();
+    let (p1, p2) = (common::at_mu(0.1), common::at_mu(0.4));
+    let (ss1, ss2) = (
+        StateSpace::new(&model, &p1).unwrap(),
+        StateSpace::new(&model, &p2).unwrap(),
+    );
+    let mut sim = Simulator::new();
+    let x0 = [1e-6, -2e-6, 3e-3, 1e-3];
+    let (r, h) = ([2e-6], 1e-3);
+    sim.set_state(x0.to_vec());
+    assert!(sim.step(&model, &p1, &r, h).unwrap());
+    assert!(sim.step(&model, &p2, &r, h).unwrap());
+    let reference = rk4(&ss2, &rk4(&ss1, &x0, &r, h, 20_000), &r, h, 20_000);
+    let scale = reference.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    for (a, b) in sim.state().iter().zip(&reference) {
+        assert!((a - b).abs() < 1e-8 * scale, "{a} vs {b}");
+    }
+}
+
 /// Log-slope of the envelope (local maxima of |y|) between t0 and t1.
 fn envelope_rate(model: &wheelrail_solver::reduced::ReducedModel, mu: f64, t0: f64, t1: f64) -> f64 {
     let p = common::at_mu(mu);
     let mut sim = Simulator::new();
     let h = 2e-5;
-    let mut x = vec![1e-6, 0.0, 0.0, 0.0];
+    sim.set_state(vec![1e-6, 0.0, 0.0, 0.0]);
     let (mut t, mut ys) = (0.0, Vec::new());
     while t < t1 {
-        x = sim.step(model, &p, &x, &[0.0], h).unwrap();
+        assert!(sim.step(model, &p, &[0.0], h).unwrap());
         t += h;
-        ys.push((t, sim.outputs(&x, &[0.0])[0].abs()));
+        ys.push((t, sim.outputs(&[0.0])[0].abs()));
     }
     let peaks: Vec<(f64, f64)> = ys
         .windows(3)

@@ -20,6 +20,7 @@
 //! diag(ω_s I, I) and the inputs by a constant first so that the augmented matrix is balanced.
 
 use super::isolate::isolated;
+use super::modal_step::{ModalForm, ModalState, ModalStep};
 use super::spectrum::{spectrum_from, ReducedSpectrum};
 use super::state_eigen::{mass_factor, state_eigen, StateEigen};
 use super::{dense, expm, truncate, ReducedError, ReducedModel};
@@ -155,6 +156,11 @@ impl StateSpace {
         Ok(())
     }
 
+    /// The spectral projector on the removed eigenvalues, once truncated.
+    pub(crate) fn dropped_projector(&self) -> Option<&Mat<f64>> {
+        self.dropped_projector.as_ref()
+    }
+
     /// The exact zero-order-hold discretization over a step `h` (s).
     pub fn discretize(&self, h: f64) -> Result<Discretization, ReducedError> {
         let ns = self.a.nrows();
@@ -224,14 +230,46 @@ impl Discretization {
 /// Relative difference below which two step sizes share one discretization.
 const SAME_STEP: f64 = 1e-9;
 
-/// Advances the reduced dynamics step by step, caching the state-space form and spectrum per
-/// parameter point and the discretization per (point, h).
-#[derive(Clone, Debug, Default)]
+/// How the state is held between steps.
+#[derive(Clone, Debug)]
+enum Held {
+    /// In the state coordinates x = [q; q̇].
+    Physical(Vec<f64>),
+    /// In the coordinates of the current point's [`ModalForm`].
+    Modal(ModalState),
+}
+
+/// The stepping method of one parameter point.
+#[derive(Clone, Debug)]
+enum Stepper {
+    /// Diagonal modal update (and a small block), see [`super::modal_step`].
+    Modal(Box<ModalForm>, Option<ModalStep>),
+    /// Dense $\Phi$, $\Gamma$: used when the modal decomposition fails (the reason).
+    Dense(Option<Discretization>, String),
+}
+
+/// Advances the reduced dynamics step by step, caching the state-space form, spectrum and
+/// stepping method per parameter point and the discretization per (point, h). The state is held
+/// inside (in modal coordinates while the point stays the same), so that a step costs O(N) work.
+#[derive(Clone, Debug)]
 pub struct Simulator {
     point: Option<Parameters>,
     state_space: Option<StateSpace>,
     spectrum: Option<ReducedSpectrum>,
-    discrete: Option<Discretization>,
+    stepper: Option<Stepper>,
+    held: Held,
+}
+
+impl Default for Simulator {
+    fn default() -> Self {
+        Simulator {
+            point: None,
+            state_space: None,
+            spectrum: None,
+            stepper: None,
+            held: Held::Physical(Vec::new()),
+        }
+    }
 }
 
 impl Simulator {
@@ -246,17 +284,23 @@ impl Simulator {
         point: &Parameters,
     ) -> Result<&ReducedSpectrum, ReducedError> {
         if self.point.as_ref() != Some(point) || self.spectrum.is_none() {
-            let (ss, spectrum) = isolated(|| -> Result<_, ReducedError> {
+            // The held state leaves the coordinates of the old point first.
+            self.held = Held::Physical(self.state());
+            let (ss, spectrum, stepper) = isolated(|| -> Result<_, ReducedError> {
                 let mut ss = StateSpace::new(model, point)?;
                 let eig = ss.eigen(true)?;
                 let spectrum = spectrum_from(&eig, model.size(), model.band_hz);
                 ss.truncate_with(&eig, model.nominal.basis_hz)?;
-                Ok((ss, spectrum))
+                let stepper = match ModalForm::new(&ss, &eig, model.nominal.basis_hz) {
+                    Ok(form) => Stepper::Modal(Box::new(form), None),
+                    Err(e) => Stepper::Dense(None, e.to_string()),
+                };
+                Ok((ss, spectrum, stepper))
             })?;
             self.point = Some(point.clone());
             self.state_space = Some(ss);
             self.spectrum = Some(spectrum);
-            self.discrete = None;
+            self.stepper = Some(stepper);
         }
         self.spectrum
             .as_ref()
@@ -268,43 +312,101 @@ impl Simulator {
         self.state_space.as_ref()
     }
 
-    /// One exact step of size `h` from state `x` with inputs `r` held constant, at `point`.
+    /// Whether the current point steps in modal coordinates (true) or with the dense Φ.
+    pub fn is_modal(&self) -> bool {
+        matches!(self.stepper, Some(Stepper::Modal(..)))
+    }
+
+    /// Sizes (modal coordinates, block dimension) of the current point's modal form, or why the
+    /// point steps with the dense Φ instead.
+    pub fn modal_sizes(&self) -> Result<(usize, usize), String> {
+        match &self.stepper {
+            Some(Stepper::Modal(form, _)) => Ok(form.sizes()),
+            Some(Stepper::Dense(_, why)) => Err(why.clone()),
+            None => Err("not prepared".into()),
+        }
+    }
+
+    /// Sets the state x = [q; q̇].
+    pub fn set_state(&mut self, x: Vec<f64>) {
+        self.held = Held::Physical(x);
+    }
+
+    /// The state x = [q; q̇].
+    pub fn state(&self) -> Vec<f64> {
+        match (&self.held, &self.stepper) {
+            (Held::Physical(x), _) => x.clone(),
+            (Held::Modal(s), Some(Stepper::Modal(form, _))) => form.state(s),
+            // Modal coordinates exist only with their form.
+            (Held::Modal(_), _) => Vec::new(),
+        }
+    }
+
+    /// One exact step of size `h` with inputs `r` held constant, at `point`. Returns false, and
+    /// keeps the state, when the new state would not be finite (an unstable response that
+    /// outgrew floating point).
     pub fn step(
         &mut self,
         model: &ReducedModel,
         point: &Parameters,
-        x: &[f64],
         r: &[f64],
         h: f64,
-    ) -> Result<Vec<f64>, ReducedError> {
+    ) -> Result<bool, ReducedError> {
         self.prepare(model, point)?;
         // Importers compute the step as the difference of two communication points, so a
         // nominally constant step jitters by rounding (fmpy: ~1e-16 s): a step within
         // `SAME_STEP` (relative) of the cached one reuses its discretization (the error,
         // of order SAME_STEP·h·|λ|, is far below the model's accuracy).
-        let fresh = self
-            .discrete
+        let same = |cached: f64| (cached - h).abs() <= SAME_STEP * h.abs();
+        let ss = self
+            .state_space
             .as_ref()
-            .is_some_and(|d| (d.h - h).abs() <= SAME_STEP * h.abs());
-        if !fresh {
-            let ss = self
-                .state_space
-                .as_ref()
-                .ok_or_else(|| ReducedError::Eigen("not prepared".into()))?;
-            self.discrete = Some(isolated(|| ss.discretize(h))?);
+            .ok_or_else(|| ReducedError::Eigen("not prepared".into()))?;
+        match self.stepper.as_mut() {
+            Some(Stepper::Modal(form, step)) => {
+                if !step.as_ref().is_some_and(|d| same(d.h)) {
+                    *step = Some(isolated(|| form.discretize(h))?);
+                }
+                let Some(step) = step.as_ref() else {
+                    return Err(ReducedError::Eigen("no discretization".into()));
+                };
+                let mut s = match &self.held {
+                    Held::Modal(s) => s.clone(),
+                    Held::Physical(x) => form.coordinates(x),
+                };
+                step.advance(&mut s, r);
+                if !s.is_finite() {
+                    return Ok(false);
+                }
+                self.held = Held::Modal(s);
+            }
+            Some(Stepper::Dense(discrete, _)) => {
+                if !discrete.as_ref().is_some_and(|d| same(d.h)) {
+                    *discrete = Some(isolated(|| ss.discretize(h))?);
+                }
+                let Some(d) = discrete.as_ref() else {
+                    return Err(ReducedError::Eigen("no discretization".into()));
+                };
+                let Held::Physical(x) = &self.held else {
+                    return Err(ReducedError::Eigen("modal state without a modal form".into()));
+                };
+                let next = d.step(x, r);
+                if next.iter().any(|v| !v.is_finite()) {
+                    return Ok(false);
+                }
+                self.held = Held::Physical(next);
+            }
+            None => return Err(ReducedError::Eigen("not prepared".into())),
         }
-        let d = self
-            .discrete
-            .as_ref()
-            .ok_or_else(|| ReducedError::Eigen("no discretization".into()))?;
-        Ok(d.step(x, r))
+        Ok(true)
     }
 
-    /// Contact force fluctuations ΔN at state `x` and inputs `r` for the current point.
-    pub fn outputs(&self, x: &[f64], r: &[f64]) -> Vec<f64> {
-        match &self.state_space {
-            Some(ss) => ss.outputs(x, r),
-            None => vec![0.0; r.len()],
+    /// Contact force fluctuations ΔN at the held state and inputs `r` for the current point.
+    pub fn outputs(&self, r: &[f64]) -> Vec<f64> {
+        match (&self.held, &self.stepper, &self.state_space) {
+            (Held::Modal(s), Some(Stepper::Modal(form, _)), _) => form.outputs(s, r),
+            (Held::Physical(x), _, Some(ss)) if !x.is_empty() => ss.outputs(x, r),
+            _ => vec![0.0; r.len()],
         }
     }
 }

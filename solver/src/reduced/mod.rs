@@ -22,6 +22,7 @@ mod dynamics;
 mod expm;
 mod file;
 mod isolate;
+mod modal_step;
 mod params;
 mod project;
 pub mod select;
