@@ -157,8 +157,7 @@ pub fn sweep(
     axis: &Axis,
     opts: &SweepOptions,
 ) -> Result<Sweep, ModelEvalError> {
-    let values = axis.values();
-    let points: Vec<_> = values.iter().map(|v| with_value(base, &axis.name, *v)).collect();
+    let points = sweep_points(base, axis);
     let evals = evaluate_all(
         model,
         &points,
@@ -166,12 +165,27 @@ pub fn sweep(
         opts.progress,
         Detail::Vectors,
     )?;
-    let tracks = track_modes(&evals, opts.mac_min);
+    Ok(sweep_of(axis, &evals, opts))
+}
+
+/// The points of a sweep along `axis` from `base`, in order.
+pub fn sweep_points(base: &Point, axis: &Axis) -> Vec<Vec<(String, f64)>> {
+    axis.values()
+        .iter()
+        .map(|v| with_value(base, &axis.name, *v))
+        .collect()
+}
+
+/// The sweep along `axis` from its evaluations (with vectors, one per value of the axis): modes
+/// tracked by MAC, one row per value.
+pub fn sweep_of(axis: &Axis, evals: &[Evaluation], opts: &SweepOptions) -> Sweep {
+    let values = axis.values();
+    let tracks = track_modes(evals, opts.mac_min);
     let n_tracks = tracks.iter().map(Vec::len).max().unwrap_or(0);
     let mut track_labels = vec![String::new(); n_tracks];
     let rows = values
         .iter()
-        .zip(&evals)
+        .zip(evals)
         .zip(&tracks)
         .map(|((v, e), t)| {
             let modes = (0..n_tracks)
@@ -193,11 +207,11 @@ pub fn sweep(
             }
         })
         .collect();
-    Ok(Sweep {
+    Sweep {
         param: axis.name.clone(),
         rows,
         track_labels,
-    })
+    }
 }
 
 struct Track {

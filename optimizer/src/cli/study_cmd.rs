@@ -14,7 +14,9 @@ use std::fmt::Write as _;
 use std::path::Path;
 use wheelrail::adapters::ReducedStability;
 use wheelrail::optimize::{ModelCheck, Problem};
-use wheelrail::sweep::{stability_map, sweep, Axis, Sweep, SweepOptions};
+use wheelrail::sweep::{
+    evaluate_all, stability_map, sweep_of, sweep_points, Axis, Detail, Sweep, SweepOptions,
+};
 use wheelrail::threshold::{find_threshold, ThresholdOptions};
 use wheelrail_fmu::FmiVersion;
 use wheelrail_solver::analysis::AnalysisReport;
@@ -31,8 +33,8 @@ struct Figure {
     tie_lateral: bool,
 }
 
-/// Points per figure sweep.
-const FIGURE_STEPS: usize = 9;
+/// Points per figure sweep: 8 puts Figure 5 at the paper's μ = 0.1, 0.2, …, 0.8.
+const FIGURE_STEPS: usize = 8;
 
 const FIGURES: [Figure; 5] = [
     Figure {
@@ -117,23 +119,45 @@ fn figure_range(model: &ReducedStability, fig: &Figure) -> (f64, f64) {
     }
 }
 
-fn run_figure(model: &ReducedStability, fig: &Figure, out: &Path) -> Result<Sweep, CliError> {
+/// The axis of a figure's sweep.
+fn figure_axis(model: &ReducedStability, fig: &Figure) -> Axis {
     let (from, to) = figure_range(model, fig);
-    let axis = Axis::new(fig.param, from, to, FIGURE_STEPS, fig.log);
-    let opts = SweepOptions::default();
-    let s = if fig.tie_lateral {
-        let tied = TiedLateral { inner: model };
-        sweep(&tied, &[], &axis, &opts)
-    } else {
-        sweep(model, &[], &axis, &opts)
+    Axis::new(fig.param, from, to, FIGURE_STEPS, fig.log)
+}
+
+/// The points of a figure's sweep (with K_RL = K_RV / 2 for Figure 6).
+fn figure_points(model: &ReducedStability, fig: &Figure) -> Vec<Vec<(String, f64)>> {
+    let mut points = sweep_points(&[], &figure_axis(model, fig));
+    if fig.tie_lateral {
+        for p in &mut points {
+            if let Some(&(_, v)) = p.iter().find(|(n, _)| n == "K_RV") {
+                p.push(("K_RL".into(), v / 2.0));
+            }
+        }
     }
-    .map_err(CliError::failure)?;
-    std::fs::write(out.join(format!("{}.csv", fig.file)), s.to_csv()).map_err(CliError::failure)?;
-    super::plots::sweep_chart(&out.join(format!("{}.svg", fig.file)), &s, fig.log)
-        .map_err(CliError::Failure)?;
-    super::plot_locus::root_locus_chart(&out.join(format!("{}_locus.svg", fig.file)), &s)
-        .map_err(CliError::Failure)?;
-    Ok(s)
+    points
+}
+
+/// Every figure's sweep, all points evaluated in one parallel batch (no thread idles at the end
+/// of a figure), each figure written as CSV, plot and root locus.
+fn run_figures(model: &ReducedStability, out: &Path) -> Result<Vec<Sweep>, CliError> {
+    let per_figure: Vec<_> = FIGURES.iter().map(|f| figure_points(model, f)).collect();
+    let all: Vec<_> = per_figure.iter().flatten().cloned().collect();
+    let mut evals = evaluate_all(model, &all, "Figs. 5–9", true, Detail::Vectors)
+        .map_err(CliError::failure)?
+        .into_iter();
+    let mut sweeps = Vec::new();
+    for (fig, points) in FIGURES.iter().zip(&per_figure) {
+        let own: Vec<_> = evals.by_ref().take(points.len()).collect();
+        let s = sweep_of(&figure_axis(model, fig), &own, &SweepOptions::default());
+        std::fs::write(out.join(format!("{}.csv", fig.file)), s.to_csv()).map_err(CliError::failure)?;
+        super::plots::sweep_chart(&out.join(format!("{}.svg", fig.file)), &s, fig.log)
+            .map_err(CliError::Failure)?;
+        super::plot_locus::root_locus_chart(&out.join(format!("{}_locus.svg", fig.file)), &s)
+            .map_err(CliError::Failure)?;
+        sweeps.push(s);
+    }
+    Ok(sweeps)
 }
 
 /// Why the study's optimum is not confirmed with the full model (`optimization.json`).
@@ -155,34 +179,6 @@ fn stability_chart(model: &ReducedStability, out: &Path) -> Result<(usize, usize
     super::plots::stability_chart(&out.join("map_mu_K_RV.svg"), &map).map_err(CliError::Failure)?;
     let unstable = map.unstable_count.iter().flatten().filter(|&&c| c > 0).count();
     Ok((unstable, MAP_STEPS * MAP_STEPS))
-}
-
-/// A model in which setting K_RV also sets K_RL = K_RV / 2 (the paper's Figure 6).
-struct TiedLateral<'a> {
-    inner: &'a ReducedStability,
-}
-
-impl wheelrail::StabilityModel for TiedLateral<'_> {
-    fn parameter_names(&self) -> Vec<String> {
-        self.inner.parameter_names()
-    }
-    fn default_value(&self, name: &str) -> Option<f64> {
-        self.inner.default_value(name)
-    }
-    fn evaluate(
-        &self,
-        point: &wheelrail::model::Point,
-        wrt: &[String],
-    ) -> Result<wheelrail::Evaluation, wheelrail::ModelEvalError> {
-        let mut p: Vec<(String, f64)> = point.to_vec();
-        if let Some(&(_, v)) = point.iter().find(|(n, _)| n == "K_RV") {
-            p.push(("K_RL".into(), v / 2.0));
-        }
-        self.inner.evaluate(&p, wrt)
-    }
-    fn evaluations(&self) -> usize {
-        self.inner.evaluations()
-    }
 }
 
 fn figure_summary(s: &Sweep) -> String {
@@ -268,9 +264,8 @@ pub fn run(args: StudyArgs) -> CliResult {
         Err(e) => format!("none found in 0–0.8: {e}"),
     };
     let mut figures = String::new();
-    for fig in &FIGURES {
-        progress(fig.title);
-        let s = run_figure(&stability, fig, out)?;
+    progress("Figs. 5–9: ζ against μ, K_RV (K_RL = K_RV/2), K_RL, C_RV, C_RL");
+    for (fig, s) in FIGURES.iter().zip(run_figures(&stability, out)?) {
         let _ = writeln!(
             figures,
             "### {}\n\n![{}]({}.svg)\n\n![root locus]({}_locus.svg)\n\n{}\n",

@@ -206,7 +206,8 @@ fn neg(v: &[f64]) -> Vec<f64> {
     v.iter().map(|a| -a).collect()
 }
 
-/// Worst piece of scenario `s` at unit point `z` (no sensitivities).
+/// Worst piece of scenario `s` at unit point `z`, from the eigenvalues alone
+/// ([`StabilityModel::evaluate_spectrum`]: no vectors, no sensitivities).
 pub fn scenario_worst(
     model: &dyn StabilityModel,
     problem: &Problem,
@@ -214,8 +215,14 @@ pub fn scenario_worst(
     z: &[f64],
 ) -> Result<f64, ModelEvalError> {
     let x = problem.from_unit(z);
-    let pieces = scenario_pieces(model, problem, s, &x, &[], &[])?;
-    Ok(pieces.iter().map(|p| p.value).fold(f64::NEG_INFINITY, f64::max))
+    let e = model.evaluate_spectrum(&problem.point(s, &x))?;
+    Ok(e.modes
+        .iter()
+        .map(|m| match problem.objective {
+            ObjectiveKind::DampingRatio => -m.zeta(),
+            ObjectiveKind::GrowthRate => m.growth_rate(),
+        })
+        .fold(f64::NEG_INFINITY, f64::max))
 }
 
 fn fill_flagged(
