@@ -4,14 +4,55 @@
 //! which a former eigen-solve did not finish in minutes) each mode in the band solves
 //! the quadratic problem to a backward error below 1e-6 and no larger than that of the QEP
 //! solver of `evaluate_detailed`, whose eigenvalues both paths reproduce, as does the
-//! eigenvalues-only `band_eigenvalues` (one per mode, none missing or extra). Prints the time per
-//! point: `cargo test --release -p wheelrail-solver --test reduced_spectrum -- --ignored --nocapture`
+//! eigenvalues-only `band_eigenvalues` (one per mode, none missing or extra). At each point the
+//! simulator steps in modal coordinates (not the dense fallback), and 500 of its steps from a
+//! random state give the contact forces of the dense update $\Phi$, $\Gamma$ to 1e-5. Prints the
+//! time per point: `cargo test --release -p wheelrail-solver --test reduced_spectrum -- --ignored --nocapture`
 use faer::c64;
 use std::time::Instant;
 use wheelrail_solver::analysis::reduce::{reduced_model, DEFAULT_PARTICIPATION_TOL};
 use wheelrail_solver::analysis::{analyze_model, AnalysisOptions};
 use wheelrail_solver::model::{Model, Parameters};
-use wheelrail_solver::reduced::{ReducedModel, Simulator};
+use wheelrail_solver::reduced::{ReducedModel, Simulator, StateSpace};
+
+/// Largest relative difference of the contact forces of `sim` (prepared at `p`) and of the dense
+/// update over `steps` steps of `h` from a pseudo-random state, with constant inputs.
+fn modal_against_dense(
+    model: &ReducedModel,
+    p: &Parameters,
+    sim: &mut Simulator,
+    steps: usize,
+    h: f64,
+) -> f64 {
+    let mut ss = StateSpace::new(model, p).expect("state space");
+    ss.truncate_above(model.nominal.basis_hz).expect("truncation");
+    let dense = ss.discretize(h).expect("discretization");
+    let ns = 2 * model.size();
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut x: Vec<f64> = (0..ns)
+        .map(|i| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let u = (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            u * if i < ns / 2 { 1e-6 } else { 1e-3 }
+        })
+        .collect();
+    let r = [1e-6, -2e-6, 5e-7, 0.0];
+    // One dense step removes the part on the truncated eigenvalues; both start from there.
+    x = dense.step(&x, &r);
+    sim.set_state(x.clone());
+    let mut worst = 0.0f64;
+    for _ in 0..steps {
+        x = dense.step(&x, &r);
+        assert!(sim.step(model, p, &r, h).expect("step"));
+        let (yd, ym) = (ss.outputs(&x, &r), sim.outputs(&r));
+        let scale = yd.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        let diff = yd.iter().zip(&ym).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        worst = worst.max(diff / scale);
+    }
+    worst
+}
 
 /// Backward error of (λ, φ): ‖(Mλ² + Cλ + K)φ‖ / ((|λ|²‖M‖ + |λ|‖C‖ + ‖K‖)‖φ‖), Frobenius norms.
 fn backward_error(model: &ReducedModel, p: &Parameters, lam: c64, phi: &[c64]) -> f64 {
@@ -73,8 +114,18 @@ fn reduced_eigen_solve_converges_with_small_backward_error() {
         points.push(p);
     }
     println!(
-        "{:>3} {:>5} {:>6} {:>6} {:>12} {:>12} {:>12} {:>10} {:>10}",
-        "pt", "mu", "modes", "unst", "evaluate s", "values s", "prepare s", "max berr", "QEP berr"
+        "{:>3} {:>5} {:>6} {:>6} {:>12} {:>12} {:>12} {:>10} {:>10} {:>6} {:>10}",
+        "pt",
+        "mu",
+        "modes",
+        "unst",
+        "evaluate s",
+        "values s",
+        "prepare s",
+        "max berr",
+        "QEP berr",
+        "block",
+        "vs dense"
     );
     for (k, p) in points.iter().enumerate() {
         let t = Instant::now();
@@ -88,6 +139,14 @@ fn reduced_eigen_solve_converges_with_small_backward_error() {
         let prepared = sim.prepare(&reduced, p).expect("prepare").clone();
         let t_prep = t.elapsed().as_secs_f64();
         assert_eq!(prepared.modes.len(), spectrum.modes.len());
+        let (_, block) = sim
+            .modal_sizes()
+            .unwrap_or_else(|e| panic!("point {k}: dense fallback: {e}"));
+        let vs_dense = modal_against_dense(&reduced, p, &mut sim, 500, 1e-4);
+        assert!(
+            vs_dense < 1e-5,
+            "point {k}: modal and dense contact forces differ by {vs_dense:e}"
+        );
         let detailed = reduced.evaluate_detailed(p, &[]).expect("detailed");
         assert_eq!(detailed.len(), spectrum.modes.len(), "point {k}");
         assert_eq!(values.len(), spectrum.modes.len(), "point {k}: eigenvalues only");
@@ -120,7 +179,7 @@ fn reduced_eigen_solve_converges_with_small_backward_error() {
             assert!(gap < 1e-8, "point {k}: {lam} vs QEP solver {}", d.eigen.lambda);
         }
         println!(
-            "{k:>3} {:>5.2} {:>6} {:>6} {t_eval:>12.3} {t_values:>12.3} {t_prep:>12.3} {worst:>10.1e} {worst_qep:>10.1e}",
+            "{k:>3} {:>5.2} {:>6} {:>6} {t_eval:>12.3} {t_values:>12.3} {t_prep:>12.3} {worst:>10.1e} {worst_qep:>10.1e} {block:>6} {vs_dense:>10.1e}",
             p.mu,
             spectrum.modes.len(),
             spectrum.unstable_count
