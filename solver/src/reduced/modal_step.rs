@@ -690,14 +690,13 @@ mod tests {
         2.0 * PI * hz
     }
 
-    /// Four DOF: a pair at 100 Hz coupled one way (K = [[ω², a], [0, ω²]]: the state matrix is
-    /// defective, its eigenvectors parallel), a damped 300 Hz mode and an unstable 5 kHz mode
-    /// (removed by the truncation) coupled to it.
-    fn defective() -> StateSpace {
+    /// Four DOF: two copies of a 100 Hz mode, coupled one way by `one_way` (K₁₂ = one_way·ω², K₂₁ = 0),
+    /// a damped 300 Hz mode and an unstable 5 kHz mode (removed by the truncation) coupled to it.
+    fn four_dof(one_way: f64) -> StateSpace {
         let (w1, w3, w4) = (w(100.0), w(300.0), w(5000.0));
         let k = Mat::from_fn(4, 4, |i, j| match (i, j) {
             (0, 0) | (1, 1) => w1 * w1,
-            (0, 1) => 0.2 * w1 * w1,
+            (0, 1) => one_way * w1 * w1,
             (2, 2) => w3 * w3,
             (3, 3) => w4 * w4,
             (2, 3) | (3, 2) => 0.3 * w3 * w4,
@@ -712,24 +711,14 @@ mod tests {
         oscillators(&k, &c, &[1.0, 0.5, -0.3, 0.2], &[1.0, 2.0, -1.0, 0.5], w4)
     }
 
-    /// The same 100 Hz mode twice (two identical uncoupled copies: an exactly repeated, non-defective
-    /// eigenvalue), a 300 Hz mode and the removed 5 kHz one.
+    /// K = [[ω², a], [0, ω²]] for the pair: the state matrix is defective, its eigenvectors parallel.
+    fn defective() -> StateSpace {
+        four_dof(0.2)
+    }
+
+    /// Two identical uncoupled copies: an exactly repeated, non-defective eigenvalue.
     fn repeated() -> StateSpace {
-        let (w1, w3, w4) = (w(100.0), w(300.0), w(5000.0));
-        let k = Mat::from_fn(4, 4, |i, j| match (i, j) {
-            (0, 0) | (1, 1) => w1 * w1,
-            (2, 2) => w3 * w3,
-            (3, 3) => w4 * w4,
-            (2, 3) | (3, 2) => 0.3 * w3 * w4,
-            _ => 0.0,
-        });
-        let c = Mat::from_fn(4, 4, |i, j| match (i, j) {
-            (0, 0) | (1, 1) => 2.0 * 0.01 * w1,
-            (2, 2) => 2.0 * 0.02 * w3,
-            (3, 3) => -2.0 * 0.01 * w4,
-            _ => 0.0,
-        });
-        oscillators(&k, &c, &[1.0, 0.5, -0.3, 0.2], &[1.0, 2.0, -1.0, 0.5], w4)
+        four_dof(0.0)
     }
 
     /// Steps the truncated `ss` from a random state with a constant input in modal coordinates and
