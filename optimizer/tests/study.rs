@@ -55,7 +55,17 @@ fn study_writes_every_result_and_a_report_showing_each_plot() {
         );
     }
     for fig in ["fig5_mu", "fig6_K_RV", "fig7_K_RL", "fig8_C_RV", "fig9_C_RL"] {
-        assert_eq!(rows(&out.join(format!("{fig}.csv"))), 9, "{fig}");
+        assert_eq!(rows(&out.join(format!("{fig}.csv"))), 8, "{fig}");
+    }
+    // Figure 5 at the paper's friction coefficients 0.1, 0.2, …, 0.8 (the default μ is 0.4).
+    let mu: Vec<f64> = std::fs::read_to_string(out.join("fig5_mu.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    for (k, m) in mu.iter().enumerate() {
+        assert!((m - 0.1 * (k + 1) as f64).abs() < 1e-12, "Figure 5 at μ = {mu:?}");
     }
     assert_eq!(rows(&out.join("map_mu_K_RV.csv")), 36);
     let analysis: serde_json::Value =
