@@ -221,7 +221,7 @@ impl ModalForm {
         let gain = Mat::from_fn(self.lambda.len(), self.input.ncols(), |k, c| {
             h * phi1(self.lambda[k] * h) * self.input[(k, c)]
         });
-        let (block_phi, block_gamma) = self.block.discretize(h, self.omega_scale)?;
+        let (block_phi, block_gamma) = self.block.discretize(h)?;
         Ok(ModalStep {
             h,
             decay,
@@ -494,7 +494,7 @@ impl Block {
     }
 
     /// $[\Phi_b\ \Gamma_b]$ over a step `h`, from the exponential of the augmented block.
-    fn discretize(&self, h: f64, _omega_scale: f64) -> Result<(Mat<f64>, Mat<f64>), ReducedError> {
+    fn discretize(&self, h: f64) -> Result<(Mat<f64>, Mat<f64>), ReducedError> {
         let (m, nc) = (self.a.nrows(), self.b.ncols());
         if m == 0 {
             return Ok((Mat::zeros(0, 0), Mat::zeros(0, nc)));
