@@ -1,5 +1,6 @@
 //! Times the FMU through the importer: instantiate + initialize, DoStep with constant inputs, and
-//! DoStep with μ changing every step, for the synthetic model of the given basis size (default 40)
+//! DoStep with μ changing every step (to a new value, and alternating between two values seen
+//! before), for the synthetic model of the given basis size (default 40)
 //! or for a reduced-model file (`wheelrail reduce --out FILE.wrm`).
 //! Run: `cargo run --release -p wheelrail-fmu --example fmu_timing -- [N | FILE.wrm]` after
 //! building the lib.
@@ -56,9 +57,26 @@ fn main() {
         t += h;
     }
     let changing = s.elapsed() / changes;
+    // A master that returns to a few points (dry and wet patches): μ alternates between two
+    // values seen once before, so each step transfers the state between two kept points.
+    for mu in [0.5, 0.6] {
+        inst.set_real("mu", mu).expect("mu");
+        assert_eq!(inst.do_step(t, h), 0);
+        t += h;
+    }
+    let s = Instant::now();
+    let returns = 200;
+    for k in 0..returns {
+        inst.set_real("mu", if k % 2 == 0 { 0.5 } else { 0.6 })
+            .expect("mu");
+        assert_eq!(inst.do_step(t, h), 0);
+        t += h;
+    }
+    let alternating = s.elapsed() / returns;
     println!("N = {n} (state 2N = {})", 2 * n);
     println!("instantiate: {t_inst:?}; instantiate + initialize: {t_init:?}");
     println!("DoStep, constant inputs: {constant:?}");
     println!("DoStep, mu changing every step: {changing:?}");
+    println!("DoStep, mu alternating between two kept values: {alternating:?}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -77,6 +77,67 @@ fn a_change_of_point_between_steps_carries_the_state() {
     }
 }
 
+/// Returning to a point seen before reuses its decomposition: four steps alternating between two
+/// points equal the four fine RK4 integrations in sequence, the second visit of each point finds
+/// it kept, and its spectrum is the one a fresh simulator computes.
+#[test]
+fn alternating_points_are_kept_and_stay_exact() {
+    let model = common::oscillator();
+    let (p1, p2) = (common::at_mu(0.1), common::at_mu(0.4));
+    let (ss1, ss2) = (
+        StateSpace::new(&model, &p1).unwrap(),
+        StateSpace::new(&model, &p2).unwrap(),
+    );
+    let mut sim = Simulator::new();
+    let x0 = [1e-6, -2e-6, 3e-3, 1e-3];
+    let (r, h) = ([2e-6], 1e-3);
+    sim.set_state(x0.to_vec());
+    let mut reference = x0.to_vec();
+    for (k, (p, ss)) in [(&p1, &ss1), (&p2, &ss2), (&p1, &ss1), (&p2, &ss2)]
+        .into_iter()
+        .enumerate()
+    {
+        assert!(sim.step(&model, p, &r, h).unwrap());
+        assert_eq!(sim.kept_points(), k.min(1), "step {k}");
+        reference = rk4(ss, &reference, &r, h, 20_000);
+    }
+    let scale = reference.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    for (a, b) in sim.state().iter().zip(&reference) {
+        assert!((a - b).abs() < 1e-8 * scale, "{a} vs {b}");
+    }
+    let kept = sim.prepare(&model, &p1).unwrap().clone();
+    let fresh = Simulator::new().prepare(&model, &p1).unwrap().clone();
+    assert_eq!(
+        kept.min_effective_damping_ratio,
+        fresh.min_effective_damping_ratio
+    );
+    assert_eq!(kept.modes.len(), fresh.modes.len());
+}
+
+/// Without sliding μ does not enter the dynamics, so two such points are one.
+#[test]
+fn points_without_sliding_differ_by_mu_only_in_name() {
+    let model = common::oscillator();
+    let (mut a, mut b) = (common::at_mu(0.1), common::at_mu(0.4));
+    a.sliding = 0.0;
+    b.sliding = 0.0;
+    let mut sim = Simulator::new();
+    let sa = sim.prepare(&model, &a).unwrap().clone();
+    let sb = sim.prepare(&model, &b).unwrap().clone();
+    assert_eq!(sim.kept_points(), 0);
+    let fresh = Simulator::new().prepare(&model, &b).unwrap().clone();
+    assert_eq!(sa.max_growth_rate, fresh.max_growth_rate);
+    assert_eq!(sb.max_growth_rate, fresh.max_growth_rate);
+    let sliding = Simulator::new()
+        .prepare(&model, &common::at_mu(0.4))
+        .unwrap()
+        .clone();
+    assert!(
+        sliding.max_growth_rate > sb.max_growth_rate,
+        "friction must matter when sliding"
+    );
+}
+
 /// Log-slope of the envelope (local maxima of |y|) between t0 and t1.
 fn envelope_rate(model: &wheelrail_solver::reduced::ReducedModel, mu: f64, t0: f64, t1: f64) -> f64 {
     let p = common::at_mu(mu);

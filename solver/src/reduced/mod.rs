@@ -27,13 +27,15 @@ mod params;
 mod project;
 pub mod select;
 pub mod sensitivity;
+mod simulator;
 mod spectrum;
 mod state_eigen;
 mod truncate;
 
-pub use dynamics::{Discretization, Simulator, StateSpace};
+pub use dynamics::{Discretization, StateSpace};
 pub use file::{FILE_MAGIC, FORMAT_VERSION};
 pub use params::ParamBox;
+pub use simulator::Simulator;
 pub use spectrum::{ReducedMode, ReducedSpectrum};
 
 use crate::model::Parameters;

@@ -1,0 +1,265 @@
+//! Step-by-step simulation of the reduced dynamics for the FMU, with the work of each parameter
+//! point (state-space form, spectrum, modal form) kept for the points seen most recently.
+//!
+//! A co-simulation master changes μ, `sliding` or a tunable parameter between steps; a braking
+//! run typically returns to a few points again and again (dry and wet patches, the wheels sliding
+//! or rolling). Preparing a point costs one eigen-solve of the state matrix (seconds on the
+//! default model), returning to a kept point only the transfer of the state into its modal
+//! coordinates (O(N²)). Points without sliding are one point whatever μ is: the friction
+//! coupling is off.
+
+use super::dynamics::{Discretization, StateSpace};
+use super::isolate::isolated;
+use super::modal_step::{ModalForm, ModalState, ModalStep};
+use super::spectrum::{spectrum_from, ReducedSpectrum};
+use super::{ReducedError, ReducedModel};
+use crate::model::Parameters;
+
+/// Relative difference below which two step sizes share one discretization.
+const SAME_STEP: f64 = 1e-9;
+/// At most this many points are kept besides the current one …
+const KEPT_POINTS: usize = 8;
+/// … and no more than this memory (bytes) in all, by [`footprint`].
+const KEPT_BYTES: usize = 512 << 20;
+
+/// How the state is held between steps.
+#[derive(Clone, Debug)]
+enum Held {
+    /// In the state coordinates x = [q; q̇].
+    Physical(Vec<f64>),
+    /// In the coordinates of the current point's [`ModalForm`].
+    Modal(ModalState),
+}
+
+/// The stepping method of one parameter point.
+#[derive(Clone, Debug)]
+enum Stepper {
+    /// Diagonal modal update (and a small block), see [`super::modal_step`].
+    Modal(Box<ModalForm>, Option<ModalStep>),
+    /// Dense $\Phi$, $\Gamma$: used when the modal decomposition fails (the reason).
+    Dense(Option<Discretization>, String),
+}
+
+/// What one parameter point needs for stepping and outputs.
+#[derive(Clone, Debug)]
+struct Prepared {
+    /// The point with μ set to 0 when the wheels do not slide (see [`friction_key`]).
+    key: Parameters,
+    state_space: StateSpace,
+    spectrum: ReducedSpectrum,
+    stepper: Stepper,
+}
+
+impl Prepared {
+    fn compute(model: &ReducedModel, point: &Parameters) -> Result<Prepared, ReducedError> {
+        isolated(|| {
+            let mut ss = StateSpace::new(model, point)?;
+            let eig = ss.eigen(true)?;
+            let spectrum = spectrum_from(&eig, model.size(), model.band_hz);
+            ss.truncate_with(&eig, model.nominal.basis_hz)?;
+            let stepper = match ModalForm::new(&ss, &eig, model.nominal.basis_hz) {
+                Ok(form) => Stepper::Modal(Box::new(form), None),
+                Err(e) => Stepper::Dense(None, e.to_string()),
+            };
+            Ok(Prepared {
+                key: friction_key(point),
+                state_space: ss,
+                spectrum,
+                stepper,
+            })
+        })
+    }
+}
+
+/// `point` as the simulator compares points: without sliding, μ does not enter the dynamics.
+fn friction_key(point: &Parameters) -> Parameters {
+    let mut key = point.clone();
+    if key.sliding == 0.0 {
+        key.mu = 0.0;
+    }
+    key
+}
+
+/// Memory of one prepared point of a model with N coordinates (bytes), an upper estimate: the
+/// state matrix and the removed-subspace projector ((2N)² reals each), the mass factor (N²), the
+/// right and left modal vectors (2N × N complex each) and the band's mode vectors (≤ N × N
+/// complex).
+fn footprint(n: usize) -> usize {
+    (2 * 4 * 8 + 8 + 2 * 2 * 16 + 16) * n * n
+}
+
+/// Advances the reduced dynamics step by step, keeping the state-space form, spectrum and
+/// stepping method of the current point and of the points seen last, and the discretization per
+/// (point, h). The state is held inside (in modal coordinates while the point stays the same),
+/// so that a step costs O(N) work.
+#[derive(Clone, Debug)]
+pub struct Simulator {
+    current: Option<Prepared>,
+    /// Points prepared before the current one, the most recently used last.
+    kept: Vec<Prepared>,
+    held: Held,
+}
+
+impl Default for Simulator {
+    fn default() -> Self {
+        Simulator {
+            current: None,
+            kept: Vec::new(),
+            held: Held::Physical(Vec::new()),
+        }
+    }
+}
+
+impl Simulator {
+    pub fn new() -> Simulator {
+        Simulator::default()
+    }
+
+    /// Makes `point` the current point (computing it only when it is neither current nor kept)
+    /// and returns its spectrum.
+    pub fn prepare(
+        &mut self,
+        model: &ReducedModel,
+        point: &Parameters,
+    ) -> Result<&ReducedSpectrum, ReducedError> {
+        let key = friction_key(point);
+        if self.current.as_ref().is_none_or(|c| c.key != key) {
+            let next = match self.kept.iter().position(|p| p.key == key) {
+                Some(i) => self.kept.remove(i),
+                None => Prepared::compute(model, point)?,
+            };
+            // The held state leaves the coordinates of the old point first.
+            self.held = Held::Physical(self.state());
+            if let Some(old) = self.current.replace(next) {
+                self.keep(old, model.size());
+            }
+        }
+        self.current
+            .as_ref()
+            .map(|c| &c.spectrum)
+            .ok_or_else(|| ReducedError::Eigen("no spectrum".into()))
+    }
+
+    /// Adds `old` to the kept points, dropping the least recently used beyond the limits.
+    fn keep(&mut self, old: Prepared, n: usize) {
+        let limit = KEPT_POINTS.min(KEPT_BYTES / footprint(n).max(1));
+        self.kept.push(old);
+        while self.kept.len() > limit {
+            self.kept.remove(0);
+        }
+    }
+
+    /// How many points are kept besides the current one.
+    pub fn kept_points(&self) -> usize {
+        self.kept.len()
+    }
+
+    /// The state-space form of the current point, if prepared.
+    pub fn state_space(&self) -> Option<&StateSpace> {
+        self.current.as_ref().map(|c| &c.state_space)
+    }
+
+    /// Whether the current point steps in modal coordinates (true) or with the dense Φ.
+    pub fn is_modal(&self) -> bool {
+        matches!(self.stepper(), Some(Stepper::Modal(..)))
+    }
+
+    fn stepper(&self) -> Option<&Stepper> {
+        self.current.as_ref().map(|c| &c.stepper)
+    }
+
+    /// Sizes (modal coordinates, block dimension) of the current point's modal form, or why the
+    /// point steps with the dense Φ instead.
+    pub fn modal_sizes(&self) -> Result<(usize, usize), String> {
+        match self.stepper() {
+            Some(Stepper::Modal(form, _)) => Ok(form.sizes()),
+            Some(Stepper::Dense(_, why)) => Err(why.clone()),
+            None => Err("not prepared".into()),
+        }
+    }
+
+    /// Sets the state x = [q; q̇].
+    pub fn set_state(&mut self, x: Vec<f64>) {
+        self.held = Held::Physical(x);
+    }
+
+    /// The state x = [q; q̇].
+    pub fn state(&self) -> Vec<f64> {
+        match (&self.held, self.stepper()) {
+            (Held::Physical(x), _) => x.clone(),
+            (Held::Modal(s), Some(Stepper::Modal(form, _))) => form.state(s),
+            // Modal coordinates exist only with their form.
+            (Held::Modal(_), _) => Vec::new(),
+        }
+    }
+
+    /// One exact step of size `h` with inputs `r` held constant, at `point`. Returns false, and
+    /// keeps the state, when the new state would not be finite (an unstable response that
+    /// outgrew floating point).
+    pub fn step(
+        &mut self,
+        model: &ReducedModel,
+        point: &Parameters,
+        r: &[f64],
+        h: f64,
+    ) -> Result<bool, ReducedError> {
+        self.prepare(model, point)?;
+        // Importers compute the step as the difference of two communication points, so a
+        // nominally constant step jitters by rounding (fmpy: ~1e-16 s): a step within
+        // `SAME_STEP` (relative) of the cached one reuses its discretization (the error,
+        // of order SAME_STEP·h·|λ|, is far below the model's accuracy).
+        let same = |cached: f64| (cached - h).abs() <= SAME_STEP * h.abs();
+        let Some(current) = self.current.as_mut() else {
+            return Err(ReducedError::Eigen("not prepared".into()));
+        };
+        match &mut current.stepper {
+            Stepper::Modal(form, step) => {
+                if !step.as_ref().is_some_and(|d| same(d.h)) {
+                    *step = Some(isolated(|| form.discretize(h))?);
+                }
+                let Some(step) = step.as_ref() else {
+                    return Err(ReducedError::Eigen("no discretization".into()));
+                };
+                let mut s = match &self.held {
+                    Held::Modal(s) => s.clone(),
+                    Held::Physical(x) => form.coordinates(x),
+                };
+                step.advance(&mut s, r);
+                if !s.is_finite() {
+                    return Ok(false);
+                }
+                self.held = Held::Modal(s);
+            }
+            Stepper::Dense(discrete, _) => {
+                if !discrete.as_ref().is_some_and(|d| same(d.h)) {
+                    let ss = &current.state_space;
+                    *discrete = Some(isolated(|| ss.discretize(h))?);
+                }
+                let Some(d) = discrete.as_ref() else {
+                    return Err(ReducedError::Eigen("no discretization".into()));
+                };
+                let Held::Physical(x) = &self.held else {
+                    return Err(ReducedError::Eigen("modal state without a modal form".into()));
+                };
+                let next = d.step(x, r);
+                if next.iter().any(|v| !v.is_finite()) {
+                    return Ok(false);
+                }
+                self.held = Held::Physical(next);
+            }
+        }
+        Ok(true)
+    }
+
+    /// Contact force fluctuations ΔN at the held state and inputs `r` for the current point.
+    pub fn outputs(&self, r: &[f64]) -> Vec<f64> {
+        match (&self.held, self.current.as_ref()) {
+            (Held::Modal(s), Some(c)) => match &c.stepper {
+                Stepper::Modal(form, _) => form.outputs(s, r),
+                Stepper::Dense(..) => vec![0.0; r.len()],
+            },
+            (Held::Physical(x), Some(c)) if !x.is_empty() => c.state_space.outputs(x, r),
+            _ => vec![0.0; r.len()],
+        }
+    }
+}
