@@ -6,11 +6,10 @@
 //! sequential one ($n = 104\,580$, $k = 250$, 8 columns: 332 ms against 32 ms on 2 threads), so
 //! with `Par::Rayon` the rows are split here instead: each thread forms the product of its rows
 //! and the partial $k \times m$ results are summed. Sparse × dense products ([`sparse_mul`]) are
-//! split by columns of the dense factor instead.
+//! split into panels of eight columns of the dense factor instead.
 
 use super::Csc;
 use faer::linalg::matmul::matmul;
-use faer::sparse::linalg::matmul::sparse_dense_matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 
 /// Rows per block below which a product is not split.
@@ -80,43 +79,79 @@ pub fn mul(a: MatRef<'_, f64>, b: MatRef<'_, f64>, par: Par) -> Mat<f64> {
     c
 }
 
-/// $Y = A X$ for sparse $A$ ($n \times n$) and dense $X$, the columns of $X$ split among the threads
-/// of `par`.
+/// Columns of X per panel of [`sparse_mul`]: one cache line of f64.
+const PANEL: usize = 8;
+
+/// $Y = A X$ for sparse $A$ and dense $X$, in panels of [`PANEL`] columns of $X$ spread over the
+/// threads of `par`. Within a panel X and Y are held row by row, so that each stored entry of A
+/// updates one cache line of Y from one of X (faer's column-at-a-time product of the default
+/// model's K with 64 columns took 0.9 s; see the benchmark in the README).
 pub fn sparse_mul(a: &Csc, x: MatRef<'_, f64>, par: Par) -> Mat<f64> {
     let mut y = Mat::<f64>::zeros(a.nrows(), x.ncols());
-    let parts = par.degree().max(1).min(x.ncols()).max(1);
-    if parts == 1 || a.nrows() < MIN_ROWS {
-        sparse_dense_matmul(y.as_mut(), Accum::Replace, a.as_ref(), x, 1.0, Par::Seq);
-        return y;
-    }
-    let step = x.ncols().div_ceil(parts);
-    let mut pieces = Vec::with_capacity(parts);
+    let mut panels = Vec::with_capacity(x.ncols().div_ceil(PANEL));
     let mut rest = y.as_mut();
     let mut c0 = 0;
     while c0 < x.ncols() {
-        let len = step.min(x.ncols() - c0);
+        let len = PANEL.min(x.ncols() - c0);
         let (left, right) = rest.split_at_col_mut(len);
-        pieces.push((c0, len, left));
+        panels.push((x.subcols(c0, len), left));
         rest = right;
         c0 += len;
     }
-    use rayon::prelude::*;
-    pieces.into_par_iter().for_each(|(c0, len, piece)| {
-        sparse_dense_matmul(
-            piece,
-            Accum::Replace,
-            a.as_ref(),
-            x.subcols(c0, len),
-            1.0,
-            Par::Seq,
-        );
-    });
+    if par.degree() <= 1 || panels.len() == 1 {
+        panels.into_iter().for_each(|(x, y)| sparse_panel(a, x, y));
+    } else {
+        use rayon::prelude::*;
+        panels.into_par_iter().for_each(|(x, y)| sparse_panel(a, x, y));
+    }
     y
+}
+
+/// $Y = A X$ for one panel of at most [`PANEL`] columns.
+fn sparse_panel(a: &Csc, x: MatRef<'_, f64>, mut y: MatMut<'_, f64>) {
+    let w = x.ncols();
+    if a.compute_nnz() < a.nrows() {
+        // Fewer entries than rows (the friction coupling): scatter them directly.
+        for j in 0..a.ncols() {
+            for (&i, &v) in a.row_idx_of_col_raw(j).iter().zip(a.val_of_col(j)) {
+                for c in 0..w {
+                    y[(i, c)] += v * x[(j, c)];
+                }
+            }
+        }
+        return;
+    }
+    let columns: Vec<std::borrow::Cow<'_, [f64]>> = (0..w)
+        .map(|c| match x.col(c).try_as_col_major() {
+            Some(col) => std::borrow::Cow::Borrowed(col.as_slice()),
+            None => std::borrow::Cow::Owned(x.col(c).iter().copied().collect()),
+        })
+        .collect();
+    let mut yt = vec![0.0; a.nrows() * PANEL];
+    let mut xj = [0.0; PANEL];
+    for j in 0..a.ncols() {
+        for (v, col) in xj.iter_mut().zip(&columns) {
+            *v = col[j];
+        }
+        for (&i, &v) in a.row_idx_of_col_raw(j).iter().zip(a.val_of_col(j)) {
+            let yi = &mut yt[i * PANEL..(i + 1) * PANEL];
+            for (yv, &xv) in yi.iter_mut().zip(&xj) {
+                *yv += v * xv;
+            }
+        }
+    }
+    for c in 0..w {
+        for (yv, row) in y.as_mut().col_mut(c).iter_mut().zip(yt.chunks_exact(PANEL)) {
+            *yv = row[c];
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use faer::sparse::linalg::matmul::sparse_dense_matmul;
+    use faer::sparse::Triplet;
 
     fn sample(n: usize, k: usize, seed: usize) -> Mat<f64> {
         Mat::from_fn(n, k, |i, j| {
@@ -195,5 +230,76 @@ mod tests {
             Par::rayon(2),
         );
         assert_eq!((z.nrows(), z.ncols()), (2, 3));
+    }
+
+    /// An unsymmetric n × n matrix with `per_col` pseudo-random entries per column (duplicates
+    /// summed), and its dense copy.
+    fn sparse(n: usize, per_col: usize) -> (Csc, Mat<f64>) {
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            seed >> 33
+        };
+        let mut t = Vec::new();
+        let mut dense = Mat::<f64>::zeros(n, n);
+        for j in 0..n {
+            for _ in 0..per_col {
+                let i = (next() as usize) % n;
+                let v = (next() % 1000) as f64 / 250.0 - 2.0;
+                t.push(Triplet::new(i, j, v));
+                dense[(i, j)] += v;
+            }
+        }
+        (
+            Csc::try_new_from_triplets(n, n, &t).expect("valid triplets"),
+            dense,
+        )
+    }
+
+    fn max_diff(a: &Mat<f64>, b: &Mat<f64>) -> f64 {
+        (0..a.ncols())
+            .flat_map(|j| (0..a.nrows()).map(move |i| (i, j)))
+            .map(|(i, j)| (a[(i, j)] - b[(i, j)]).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// Panels of 8 with a ragged last one, on one and two threads, contiguous and strided X, and
+    /// the direct path of a matrix with fewer entries than rows: all equal the dense product.
+    #[test]
+    fn sparse_mul_equals_the_dense_product() {
+        let few = [
+            Triplet::new(3, 7, 2.0),
+            Triplet::new(7, 3, -1.5),
+            Triplet::new(0, 299, 0.5),
+        ];
+        let mut few_dense = Mat::<f64>::zeros(300, 300);
+        for e in &few {
+            few_dense[(e.row, e.col)] += e.val;
+        }
+        let cases = [
+            sparse(300, 5),
+            sparse(40, 1),
+            (
+                Csc::try_new_from_triplets(300, 300, &few).expect("valid triplets"),
+                few_dense,
+            ),
+        ];
+        for (a, dense) in &cases {
+            let n = a.nrows();
+            for w in [1, 8, 13] {
+                let x = Mat::<f64>::from_fn(n, w, |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0);
+                let expected = dense * &x;
+                for par in [Par::Seq, Par::rayon(2)] {
+                    let y = sparse_mul(a, x.as_ref(), par);
+                    assert!(max_diff(&y, &expected) < 1e-12, "n {n}, w {w}, {par:?}");
+                }
+                // A strided view (the transpose of a row-major copy) is copied column by column.
+                let xt = x.transpose().to_owned();
+                let y = sparse_mul(a, xt.transpose(), Par::Seq);
+                assert!(max_diff(&y, &expected) < 1e-12, "strided, n {n}, w {w}");
+            }
+        }
     }
 }
