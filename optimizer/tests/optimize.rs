@@ -195,6 +195,41 @@ fn insensitive_problem() -> (wheelrail::toys::DenseToy, Problem) {
     (toy, problem)
 }
 
+/// A worst mode that the design moves, but by far less than the stopping tolerance over the
+/// whole box (ζ₁ = (1e-6 + 1e-9·c2)/10 ≈ 1e-7: a relative change of 10 % across the bounds,
+/// 1.8e-9 in absolute terms), is named as well: no design in the bounds improves the objective by
+/// more than the optimizer resolves.
+#[test]
+fn a_worst_mode_moved_below_the_tolerance_is_named_in_the_stop_reason() {
+    let mut toy = wheelrail::toys::DenseToy::new(2);
+    toy.k0[(0, 0)] = 100.0;
+    toy.k0[(1, 1)] = 400.0;
+    toy.c0[(0, 0)] = 1e-6;
+    let c2 = toy.parameter("c2", 4.0);
+    toy.c_terms.push((
+        c2,
+        faer::Mat::from_fn(2, 2, |i, j| match (i, j) {
+            (0, 0) => 1e-9,
+            (1, 1) => 1.0,
+            _ => 0.0,
+        }),
+    ));
+    let (_, mut problem) = insensitive_problem();
+    problem.scenarios = vec![Scenario { overrides: vec![] }];
+    let r = minimize_sqp(&toy, &problem, &[], &SqpOptions::default()).unwrap();
+    assert!(r.converged, "{}", r.stop_reason);
+    assert!(
+        r.optimum.objective > -1.1e-7 && r.optimum.objective < -0.9e-7,
+        "{}",
+        r.optimum.objective
+    );
+    assert!(
+        r.stop_reason.contains("cannot move it") && r.stop_reason.contains("dof 1"),
+        "{}",
+        r.stop_reason
+    );
+}
+
 #[test]
 fn a_worst_mode_the_design_cannot_move_is_named_in_the_stop_reason() {
     let (toy, problem) = insensitive_problem();

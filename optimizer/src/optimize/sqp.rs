@@ -181,7 +181,7 @@ pub fn minimize_sqp_with(
         let tol = opts.pred_tol * (1.0 + phi.abs());
         if pred <= tol {
             stop = format!("predicted reduction below tolerance ({pred:.2e} ≤ {tol:.2e})");
-            if let Some(why) = insensitive_worst(&cur, problem) {
+            if let Some(why) = insensitive_worst(&cur, problem, tol) {
                 stop = format!("{stop}; {why}");
             }
             converged = true;
@@ -251,12 +251,13 @@ pub fn minimize_sqp_with(
 const INSENSITIVE_REL: f64 = 1e-3;
 
 /// When the worst piece at `cur` hardly depends on the design (its first-order change over the
-/// whole unit box, Σ|∂f/∂z_i|, below [`INSENSITIVE_REL`]·|f|), a sentence that says so: no design
-/// in the bounds can then improve the objective much, whatever the other modes do.
-fn insensitive_worst(cur: &PointEval, problem: &Problem) -> Option<String> {
+/// whole unit box, Σ|∂f/∂z_i|, below [`INSENSITIVE_REL`]·|f| or below the stopping tolerance
+/// `tol` of the predicted reduction), a sentence that says so: no design in the bounds can then
+/// improve the objective much, whatever the other modes do.
+fn insensitive_worst(cur: &PointEval, problem: &Problem, tol: f64) -> Option<String> {
     let piece = &cur.pieces[cur.worst()?];
     let change: f64 = piece.grad.as_ref()?.iter().map(|g| g.abs()).sum();
-    (change <= INSENSITIVE_REL * piece.value.abs()).then(|| {
+    (change <= (INSENSITIVE_REL * piece.value.abs()).max(tol)).then(|| {
         format!(
             "the worst mode ({}, {:.2} Hz, scenario {} of {}) changes by at most {change:.1e} over the whole \
              design box to first order (objective {:.3e}): the design variables {} cannot move it",

@@ -255,21 +255,15 @@ pub fn real_modes(k: &Csc, m: &Csc, opts: &RealModeOptions<'_>) -> Result<RealMo
         });
         (found, lane.stats)
     };
+    // The lanes are rayon tasks, not threads of their own: a lane's dense kernels may hand work
+    // to the rayon pool, and when the caller is itself a rayon task (scenarios analysed in
+    // parallel) a worker blocked in joining a lane thread cannot take that work. With two
+    // scenarios on two workers that was a deadlock.
     let results: Vec<_> = if lanes.len() == 1 {
         lanes.into_iter().enumerate().map(run_lane).collect()
     } else {
-        let run_lane = &run_lane;
-        std::thread::scope(|scope| {
-            let handles: Vec<_> = lanes
-                .into_iter()
-                .enumerate()
-                .map(|lane| scope.spawn(move || run_lane(lane)))
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().expect("a lane of the real-mode solver panicked"))
-                .collect()
-        })
+        use rayon::prelude::*;
+        lanes.into_par_iter().enumerate().map(run_lane).collect()
     };
     // Every found mode is stored once, in one n × m matrix: the first lane's, reserved for all.
     let mut results = results.into_iter();
