@@ -54,31 +54,9 @@ fn exact_step_equals_fine_rk4() {
 }
 
 /// The state carried from one parameter point to another (a change of μ between steps) leaves
-/// the modal coordinates of the first point as the state it represents: two steps at two points
-/// equal the two fine RK4 integrations in sequence.
-#[test]
-fn a_change_of_point_between_steps_carries_the_state() {
-    let model = common::oscillator();
-    let (p1, p2) = (common::at_mu(0.1), common::at_mu(0.4));
-    let (ss1, ss2) = (
-        StateSpace::new(&model, &p1).unwrap(),
-        StateSpace::new(&model, &p2).unwrap(),
-    );
-    let mut sim = Simulator::new();
-    let x0 = [1e-6, -2e-6, 3e-3, 1e-3];
-    let (r, h) = ([2e-6], 1e-3);
-    sim.set_state(x0.to_vec());
-    assert!(sim.step(&model, &p1, &r, h).unwrap());
-    assert!(sim.step(&model, &p2, &r, h).unwrap());
-    let reference = rk4(&ss2, &rk4(&ss1, &x0, &r, h, 20_000), &r, h, 20_000);
-    let scale = reference.iter().map(|v| v.abs()).fold(0.0, f64::max);
-    for (a, b) in sim.state().iter().zip(&reference) {
-        assert!((a - b).abs() < 1e-8 * scale, "{a} vs {b}");
-    }
-}
-
-/// Returning to a point seen before reuses its decomposition: four steps alternating between two
-/// points equal the four fine RK4 integrations in sequence, the second visit of each point finds
+/// the modal coordinates of the first point as the state it represents, and returning to a point
+/// seen before reuses its decomposition: after each of four steps alternating between two points
+/// the state equals the fine RK4 integrations in sequence, the second visit of each point finds
 /// it kept, and its spectrum is the one a fresh simulator computes.
 #[test]
 fn alternating_points_are_kept_and_stay_exact() {
@@ -100,10 +78,10 @@ fn alternating_points_are_kept_and_stay_exact() {
         assert!(sim.step(&model, p, &r, h).unwrap());
         assert_eq!(sim.kept_points(), k.min(1), "step {k}");
         reference = rk4(ss, &reference, &r, h, 20_000);
-    }
-    let scale = reference.iter().map(|v| v.abs()).fold(0.0, f64::max);
-    for (a, b) in sim.state().iter().zip(&reference) {
-        assert!((a - b).abs() < 1e-8 * scale, "{a} vs {b}");
+        let scale = reference.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        for (a, b) in sim.state().iter().zip(&reference) {
+            assert!((a - b).abs() < 1e-8 * scale, "step {k}: {a} vs {b}");
+        }
     }
     let kept = sim.prepare(&model, &p1).unwrap().clone();
     let fresh = Simulator::new().prepare(&model, &p1).unwrap().clone();
