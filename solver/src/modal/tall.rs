@@ -83,9 +83,10 @@ pub fn mul(a: MatRef<'_, f64>, b: MatRef<'_, f64>, par: Par) -> Mat<f64> {
 const PANEL: usize = 8;
 
 /// $Y = A X$ for sparse $A$ and dense $X$, in panels of [`PANEL`] columns of $X$ spread over the
-/// threads of `par`. Within a panel X and Y are held row by row, so that each stored entry of A
-/// updates one cache line of Y from one of X (faer's column-at-a-time product of the default
-/// model's K with 64 columns took 0.9 s; see the benchmark in the README).
+/// threads of `par`. Within a panel Y is held row by row and the panel's row of X is gathered
+/// once per column of A, so that each stored entry of A updates one cache line of Y (faer's
+/// column-at-a-time product of the default model's K with 64 columns took 0.77 s; see the
+/// benchmark in the README).
 pub fn sparse_mul(a: &Csc, x: MatRef<'_, f64>, par: Par) -> Mat<f64> {
     let mut y = Mat::<f64>::zeros(a.nrows(), x.ncols());
     let mut panels = Vec::with_capacity(x.ncols().div_ceil(PANEL));
