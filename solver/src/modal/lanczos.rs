@@ -362,7 +362,58 @@ fn estimate(r: MatRef<'_, f64>, s_last: MatRef<'_, f64>, i: usize, th: f64, om2:
 /// $R\,S_{\text{last},k}$ to the current residual block, which continues the recurrence.
 /// True residuals ($\|K\varphi - \omega^2 M\varphi\|$, a sparse product per pair) are only
 /// computed for Ritz pairs whose recurrence estimate has converged.
-pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
+pub(crate) fn run(task: &SliceTask<'_>, ws: &mut Workspace) -> Result<LanczosRun, ModalError> {
+    let n = task.k.nrows();
+    let free = n.saturating_sub(task.locked.ncols());
+    let b = task.block.min(free).max(1);
+    let cap = task.max_dim.min(free).max(b);
+    let (mut v, mut mv) = ws.take(n, cap + b);
+    let out = run_in(task, &mut v, &mut mv);
+    ws.v = v;
+    ws.mv = mv;
+    out
+}
+
+/// The basis $V$ and $MV$ of the runs of one lane, kept from run to run: each is up to
+/// n × (max_dim + block), hundreds of MB on the default model, and memory freshly mapped for
+/// every run cost as much system time in page faults as the solves took.
+pub(crate) struct Workspace {
+    v: Mat<f64>,
+    mv: Mat<f64>,
+}
+
+impl Default for Workspace {
+    fn default() -> Self {
+        Self {
+            v: Mat::new(),
+            mv: Mat::new(),
+        }
+    }
+}
+
+impl Workspace {
+    /// The two matrices, n × cols; their entries are unspecified (every column is written
+    /// before it is read).
+    fn take(&mut self, n: usize, cols: usize) -> (Mat<f64>, Mat<f64>) {
+        let fit = |mut a: Mat<f64>| {
+            if a.nrows() != n {
+                a = Mat::new();
+            }
+            if a.ncols() > cols {
+                a.truncate(n, cols);
+            } else {
+                a.resize_with(n, cols, |_, _| 0.0);
+            }
+            a
+        };
+        (
+            fit(std::mem::replace(&mut self.v, Mat::new())),
+            fit(std::mem::replace(&mut self.mv, Mat::new())),
+        )
+    }
+}
+
+fn run_in(task: &SliceTask<'_>, v: &mut Mat<f64>, mv: &mut Mat<f64>) -> Result<LanczosRun, ModalError> {
     let n = task.k.nrows();
     let par = task.par;
     let free = n.saturating_sub(task.locked.ncols());
@@ -383,9 +434,8 @@ pub(crate) fn run(task: &SliceTask<'_>) -> Result<LanczosRun, ModalError> {
         t_ritz: 0.0,
     };
     let mut rng = Rng::new(task.seed);
-    // Room for one block beyond `cap`: the residual block that continues a restart.
-    let mut v = Mat::<f64>::zeros(n, cap + b);
-    let mut mv = Mat::<f64>::zeros(n, cap + b);
+    // `v` and `mv` have room for one block beyond `cap`: the residual block that continues a
+    // restart.
     let mut h = Mat::<f64>::zeros(cap + b, cap + b);
 
     let t0 = Instant::now();

@@ -18,6 +18,7 @@ use faer::sparse::linalg::cholesky::{
 use faer::sparse::linalg::cholesky::{simplicial, supernodal};
 use faer::sparse::{SymbolicSparseColMat, Triplet};
 use faer::{Conj, MatMut, Par, Side};
+use std::sync::Mutex;
 
 /// Maximum number of shift perturbations after a zero pivot.
 const MAX_PERTURBATIONS: usize = 8;
@@ -32,7 +33,15 @@ pub struct ShiftPencil {
     /// Scale of $|K_{ii}|/M_{ii}$ used for relative shift perturbations (rad²/s²).
     scale: f64,
     par: Par,
+    /// Storage of dropped factors ($L$ and $D$, and $A(\sigma)$), reused by the next ones: a
+    /// factor of the default model is 170 MB, and memory freshly mapped for each of the
+    /// dozens of factorizations cost seconds of page faults.
+    spare: Mutex<Vec<(Vec<f64>, Vec<f64>)>>,
 }
+
+/// Factors' storage kept for reuse: one per lane on two cores (a lane holds one factor at a
+/// time).
+const MAX_SPARE: usize = 2;
 
 impl ShiftPencil {
     /// Merges the patterns of `k` and `m` (both full symmetric storage) and runs the
@@ -87,7 +96,27 @@ impl ShiftPencil {
             symbolic,
             scale,
             par,
+            spare: Mutex::new(Vec::new()),
         })
+    }
+
+    /// Storage for a factor: a spare one, or new. `values` is zeroed; `a_val` is overwritten.
+    fn storage(&self) -> (Vec<f64>, Vec<f64>) {
+        let spare = self.spare.lock().unwrap_or_else(|e| e.into_inner()).pop();
+        match spare {
+            Some((mut values, a_val)) => {
+                values.fill(0.0);
+                (values, a_val)
+            }
+            None => (vec![0.0; self.symbolic.len_val()], vec![0.0; self.k_val.len()]),
+        }
+    }
+
+    fn give_back(&self, values: Vec<f64>, a_val: Vec<f64>) {
+        let mut spare = self.spare.lock().unwrap_or_else(|e| e.into_inner());
+        if spare.len() < MAX_SPARE && values.len() == self.symbolic.len_val() {
+            spare.push((values, a_val));
+        }
     }
 
     /// Dimension $n$.
@@ -132,6 +161,8 @@ fn scatter(pattern: &SymbolicSparseColMat<usize>, a: &Csc) -> Vec<f64> {
 pub struct ShiftedFactor<'a> {
     pencil: &'a ShiftPencil,
     values: Vec<f64>,
+    /// $A(\sigma)$ on the pattern, kept with the factor only to be reused with its storage.
+    a_val: Vec<f64>,
     sigma: f64,
     negative: usize,
 }
@@ -152,8 +183,7 @@ impl<'a> ShiftedFactor<'a> {
         let par = pencil.par;
         let mut mem = MemBuffer::try_new(sym.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()))
             .map_err(|_| ModalError::Symbolic("out of memory for LDLᵀ workspace".into()))?;
-        let mut values = vec![0.0; sym.len_val()];
-        let mut a_val = vec![0.0; pencil.k_val.len()];
+        let (mut values, mut a_val) = pencil.storage();
         let mut s = sigma;
         for attempt in 0..=MAX_PERTURBATIONS {
             for ((a, &kv), &mv) in a_val.iter_mut().zip(&pencil.k_val).zip(&pencil.m_val) {
@@ -175,6 +205,7 @@ impl<'a> ShiftedFactor<'a> {
                     return Ok(Self {
                         pencil,
                         values,
+                        a_val,
                         sigma: s,
                         negative,
                     });
@@ -185,6 +216,7 @@ impl<'a> ShiftedFactor<'a> {
                 }
             }
         }
+        pencil.give_back(values, a_val);
         Err(ModalError::ZeroPivot {
             sigma: s,
             attempts: MAX_PERTURBATIONS + 1,
@@ -216,6 +248,13 @@ impl<'a> ShiftedFactor<'a> {
             .map_err(|_| ModalError::Symbolic("out of memory for solve workspace".into()))?;
         LdltRef::new(sym, &self.values).solve_in_place_with_conj(Conj::No, rhs, par, MemStack::new(&mut mem));
         Ok(())
+    }
+}
+
+impl Drop for ShiftedFactor<'_> {
+    fn drop(&mut self) {
+        self.pencil
+            .give_back(std::mem::take(&mut self.values), std::mem::take(&mut self.a_val));
     }
 }
 

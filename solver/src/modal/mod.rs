@@ -9,11 +9,13 @@
 //! * [`ldlt`]: sparse $LDL^\top$ of $K - \sigma M$ with its inertia (Sturm count).
 //! * [`lanczos`]: shift-invert block Lanczos in the $M$ inner product.
 //! * [`slicing`]: spectrum slicing with inertia counts, the public [`real_modes`].
+//! * `lanes`: the lanes' work queues, with work stealing between the two facing lanes.
 //! * [`dense`]: a dense reference solver for tests and small problems.
 //! * [`tall`]: products of tall dense matrices, parallel over row blocks.
 
 pub mod dense;
 pub mod lanczos;
+mod lanes;
 pub mod ldlt;
 mod plan;
 pub mod slicing;

@@ -11,16 +11,17 @@
 //! Sturm count, which proves that no mode of the interval was missed.
 //!
 //! With `par` of degree $d > 1$ the interval is first cut into $d$ lanes of about equal
-//! counts, each sliced and solved on its own thread with sequential kernels (faer's parallel
+//! counts, each sliced and solved as a task of its own with sequential kernels (faer's parallel
 //! sparse $LDL^\top$ was twice slower than its sequential one on 2 cores). The bottom lane runs
-//! upwards, the top lane downwards, each deflating its previous slice's modes; a lane accepts
-//! no mode outside its own interval, so every mode is found once.
+//! upwards, the top lane downwards, each deflating its previous slice's modes; a lane whose
+//! queue is empty takes the next slice of the lane it faces (see [`super::lanes`]), and no
+//! lane accepts a mode in a slice that another lane may solve, so every mode is found once.
 
 use super::lanczos::{self, LanczosRun, SliceTask};
+use super::lanes::{self, Assignment, Direction, LaneQueues};
 use super::plan::{bracket, halves, hz, initial_slices, lane_intervals, midpoint, Ctx, Slice};
 use super::{Csc, ModalError, ShiftPencil, ShiftedFactor};
 use faer::{Mat, Par};
-use std::collections::VecDeque;
 use std::f64::consts::PI;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
@@ -222,7 +223,8 @@ pub fn real_modes(k: &Csc, m: &Csc, opts: &RealModeOptions<'_>) -> Result<RealMo
     let done = AtomicUsize::new(0);
     let lane_par = if lanes.len() > 1 { Par::Seq } else { opts.par };
     let floor = cx.floor;
-    let last_lane = lanes.len().saturating_sub(1);
+    let queues = LaneQueues::new(lanes.len());
+    let lane_count = lanes.len();
     let run_lane = |(index, interval): (usize, Slice)| {
         let mut lane = Ctx {
             k,
@@ -232,22 +234,19 @@ pub fn real_modes(k: &Csc, m: &Csc, opts: &RealModeOptions<'_>) -> Result<RealMo
             stats: ModalStats::default(),
             floor,
         };
-        // The top lane runs downwards, so that both ends of the spectrum start a lane and
-        // no lane starts next to a neighbour's modes that it cannot deflate.
-        let direction = if index > 0 && index == last_lane {
-            Direction::Down
-        } else {
-            Direction::Up
-        };
-        let bounds = (interval.a, interval.b);
-        // The first lane's store receives the other lanes' modes at the end: room for all.
+        // The first lane's store receives the other lanes' modes at the end: room for all. A
+        // lane may take slices of its neighbour: room for half of the others' modes besides.
         let own = interval.nb.saturating_sub(interval.na);
-        let capacity = if index == 0 { total } else { own } + opts.block_size;
+        let capacity = if index == 0 {
+            total
+        } else {
+            own + (total - own) / 2
+        } + opts.block_size;
         let found = initial_slices(&mut lane, interval).and_then(|slices| {
+            queues.publish(index, slices);
             solve_lane(
                 &mut lane,
-                slices,
-                (bounds, direction),
+                (&queues, index, lanes::direction(index, lane_count)),
                 capacity,
                 lane_par,
                 (&done, total, t_start),
@@ -330,21 +329,13 @@ pub fn real_modes(k: &Csc, m: &Csc, opts: &RealModeOptions<'_>) -> Result<RealMo
 /// Progress shared by the lanes: modes done so far, the total, the start time.
 type LaneProgress<'a> = (&'a AtomicUsize, usize, Instant);
 
-/// Order in which a lane solves its slices.
-#[derive(Clone, Copy, PartialEq)]
-enum Direction {
-    Up,
-    Down,
-}
-
-/// Solves the slices of one lane in order (ascending or descending). Converged modes beyond a
-/// slice, on the side of the lane's next slice, are kept for it, but never outside
-/// `bounds` = (lo, hi), where the neighbouring lanes take over. The store is reserved for
-/// `capacity` modes, so that it grows in place.
+/// Solves the slices of lane `index`, in order (ascending or descending), then those it takes
+/// from the lane it faces. Converged modes beyond a slice, in the lane's next slice, are kept
+/// for it (see [`super::lanes`]). The store is reserved for `capacity` modes, so that it
+/// grows in place.
 fn solve_lane(
     cx: &mut Ctx<'_, '_>,
-    mut work: VecDeque<Slice>,
-    (bounds, direction): ((f64, f64), Direction),
+    (queues, index, direction): (&LaneQueues, usize, Direction),
     capacity: usize,
     par: Par,
     (done, total, t_start): LaneProgress<'_>,
@@ -356,28 +347,43 @@ fn solve_lane(
         residual: Vec::with_capacity(capacity),
     };
     found.phi.resize_with(n, 0, |_, _| 0.0);
-    let next = |w: &mut VecDeque<Slice>| match direction {
-        Direction::Up => w.pop_front(),
-        Direction::Down => w.pop_back(),
-    };
-    while let Some(s) = next(&mut work) {
+    let mut workspace = lanczos::Workspace::default();
+    while let Some(Assignment {
+        slice: s,
+        accept,
+        stolen,
+    }) = queues.next(index)
+    {
         let c = s.nb.saturating_sub(s.na);
         if c == 0 {
             continue;
         }
         let mid = midpoint(s.a, s.b);
-        match solve_slice(cx, &s, mid, c, (bounds, direction), par, &mut found)? {
+        match solve_slice(
+            cx,
+            &s,
+            mid,
+            c,
+            (accept, direction),
+            par,
+            (&mut found, &mut workspace),
+        )? {
             SliceResult::Done(c) => {
                 let so_far = done.fetch_add(c, Ordering::Relaxed) + c;
                 let st = &cx.stats;
                 cx.say(&format!(
-                    "slice {:.2}–{:.2} Hz: {} modes (total {}/{}); {:.1} s: factor {:.1} ({}), \
+                    "slice {:.2}–{:.2} Hz: {} modes (total {}/{}){}; {:.1} s: factor {:.1} ({}), \
                      solve {:.1} ({} cols), orth {:.1}, ritz {:.1}, restarts {}",
                     hz(s.a),
                     hz(s.b),
                     c,
                     so_far,
                     total,
+                    if stolen {
+                        ", from the neighbouring lane"
+                    } else {
+                        ""
+                    },
                     t_start.elapsed().as_secs_f64(),
                     st.t_factor,
                     st.factorizations,
@@ -390,16 +396,7 @@ fn solve_lane(
             }
             SliceResult::Split(mid, nm) if c > 1 => {
                 let (lower, upper) = halves(&s, mid, nm);
-                match direction {
-                    Direction::Up => {
-                        work.push_front(upper);
-                        work.push_front(lower);
-                    }
-                    Direction::Down => {
-                        work.push_back(lower);
-                        work.push_back(upper);
-                    }
-                }
+                queues.push_split(index, lower, upper);
             }
             SliceResult::Split(..) => {
                 return Err(ModalError::NotConverged {
@@ -467,9 +464,9 @@ fn solve_slice(
     s: &Slice,
     mid: f64,
     c: usize,
-    ((lane_lo, lane_hi), direction): ((f64, f64), Direction),
+    ((accept_lo, accept_hi), direction): ((f64, f64), Direction),
     par: Par,
-    found: &mut Found,
+    (found, workspace): (&mut Found, &mut lanczos::Workspace),
 ) -> Result<SliceResult, ModalError> {
     let width = s.b - s.a;
     let count_in = |f: &Found| f.omega2.iter().filter(|&&w| w >= s.a && w < s.b).count();
@@ -500,8 +497,8 @@ fn solve_slice(
             .unwrap_or(found.omega2.len());
         let lock = found.phi.as_ref().subcols(first, found.omega2.len() - first);
         let (accept_lo, accept_hi) = match direction {
-            Direction::Up => (s.a, (s.b + width).min(lane_hi)),
-            Direction::Down => ((s.a - width).max(lane_lo), s.b),
+            Direction::Up => (s.a, (s.b + width).min(accept_hi)),
+            Direction::Down => ((s.a - width).max(accept_lo), s.b),
         };
         let task = SliceTask {
             k: cx.k,
@@ -520,7 +517,7 @@ fn solve_slice(
             seed: 0x5eed ^ (s.a.to_bits() >> 3) ^ ((attempt as u64) << 40),
             par,
         };
-        let run: LanczosRun = lanczos::run(&task)?;
+        let run: LanczosRun = lanczos::run(&task, workspace)?;
         cx.stats.solves += run.solves;
         cx.stats.blocks += run.blocks;
         cx.stats.t_solve += run.t_solve;
