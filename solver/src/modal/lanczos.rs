@@ -3,7 +3,7 @@
 //! The operator $T = (K - \sigma M)^{-1} M$ is self-adjoint in
 //! $\langle u, v\rangle_M = u^\top M v$; its eigenvalues $\theta = 1/(\omega^2 - \sigma)$
 //! are largest in modulus for $\omega^2$ near the shift $\sigma$. Block Lanczos with
-//! full reorthogonalization (classical block Gram–Schmidt, two passes) builds an
+//! full reorthogonalization (see [`super::reorth`]) builds an
 //! $M$-orthonormal basis $V$ of the block Krylov space and the projected matrix
 //! $H = V^\top M T V$. Rayleigh–Ritz, $H s = \theta s$, gives Ritz pairs
 //! $(\omega^2 = \sigma + 1/\theta,\ \varphi = V s)$ with the cheap estimate
@@ -17,6 +17,7 @@
 //! are deflated from every new block. The environment variable `WR_MODAL_TRACE` prints one
 //! line per true-residual check (basis size, candidates, accepted, stage times) to stderr.
 
+use super::reorth::{pass, reorthogonalize};
 use super::{tall, Csc, ModalError, ShiftedFactor};
 use faer::linalg::matmul::matmul;
 use faer::prelude::*;
@@ -91,38 +92,18 @@ pub(crate) fn spmm(a: &Csc, x: MatRef<'_, f64>, par: Par) -> Mat<f64> {
 /// needs no sparse product).
 pub(crate) type Basis<'a> = (MatRef<'a, f64>, MatRef<'a, f64>);
 
-/// Two passes of classical block Gram–Schmidt of `w` against the $M$-orthonormal
-/// `others`: $H = (MV)^\top W$, $W \leftarrow W - VH$, all matrix–matrix products. Returns
-/// the summed coefficients against `others[0]` (the Krylov basis), a block column of $H$.
-///
-/// The second pass skips the locked vectors (`others[1..]`) when `locked_once`: they are
-/// converged eigenvectors of $T$, so $T$ applied to a block already $M$-orthogonal to them has
-/// components along them of the order of their residuals only, which the first pass removes.
-fn project_out(w: &mut Mat<f64>, others: &[Basis<'_>], locked_once: bool, par: Par) -> Mat<f64> {
-    let first = others.first().map_or(0, |o| o.0.ncols());
-    let mut h_acc = Mat::<f64>::zeros(first, w.ncols());
-    for pass in 0..2 {
-        let used = if pass == 1 && locked_once {
-            &others[..1.min(others.len())]
-        } else {
-            others
-        };
-        for (idx, (o, mo)) in used.iter().enumerate() {
-            if o.ncols() == 0 {
-                continue;
-            }
-            let h = tall::tn(*mo, w.as_ref(), par);
-            tall::nn(w.as_mut(), Accum::Add, *o, h.as_ref(), -1.0, par);
-            if idx == 0 {
-                h_acc += &h;
-            }
+/// Two passes of classical block Gram–Schmidt of `w` against the $M$-orthonormal `others`
+/// (start and replacement blocks; the Lanczos steps use [`reorthogonalize`]).
+fn project_out(w: &mut Mat<f64>, others: &[Basis<'_>], par: Par) {
+    for _ in 0..2 {
+        for o in others.iter().filter(|o| o.0.ncols() > 0) {
+            pass(w, *o, par);
         }
     }
-    h_acc
 }
 
-/// $M$-orthonormalizes the columns of `w` in place so that $W_{\text{old}} = W_{\text{new}} R$,
-/// $R$ upper triangular. Returns $(R, MW_{\text{new}})$.
+/// $M$-orthonormalizes the columns of `w` (with `mw` = $MW$) in place so that
+/// $W_{\text{old}} = W_{\text{new}} R$, $R$ upper triangular. Returns $(R, MW_{\text{new}})$.
 ///
 /// Fast path: Cholesky QR twice in the $M$ inner product (all BLAS-3): $G = W^\top M W = LL^\top$,
 /// $W \leftarrow W L^{-\top}$, repeated once, so $R = L_2^\top L_1^\top$. It is stable while
@@ -130,6 +111,7 @@ fn project_out(w: &mut Mat<f64>, others: &[Basis<'_>], locked_once: bool, par: P
 /// (block Krylov breakdown) falls back to [`orthonormalize_mgs`].
 fn orthonormalize(
     w: &mut Mat<f64>,
+    mut mw: Mat<f64>,
     m: &Csc,
     others: &[Basis<'_>],
     rng: &mut Rng,
@@ -137,7 +119,6 @@ fn orthonormalize(
 ) -> (Mat<f64>, Mat<f64>) {
     let b = w.ncols();
     let mut r = Mat::<f64>::identity(b, b);
-    let mut mw = spmm(m, w.as_ref(), par);
     for _ in 0..2 {
         let Some((l, linv)) = chol_inverse(w.as_ref(), mw.as_ref(), par) else {
             let (r2, mw) = orthonormalize_mgs(w, m, others, rng, par);
@@ -155,8 +136,18 @@ fn orthonormalize(
 /// $(L, L^{-1})$ for the Cholesky factor of $G = W^\top (MW)$, or `None` if $G$ is not numerically
 /// positive definite (pivot ratio below $10^{-6}$).
 fn chol_inverse(w: MatRef<'_, f64>, mw: MatRef<'_, f64>, par: Par) -> Option<(Mat<f64>, Mat<f64>)> {
-    let b = w.ncols();
     let g = tall::tn(w, mw, par);
+    chol_of(&g, par)
+}
+
+/// $L^{-1}$ of the Cholesky factor of the Gram matrix `g`, as [`chol_inverse`].
+fn lower_inverse(g: &Mat<f64>, par: Par) -> Option<Mat<f64>> {
+    chol_of(g, par).map(|(_, linv)| linv)
+}
+
+/// $(L, L^{-1})$ for the Cholesky factor of the symmetrized `g`, or `None` (see [`chol_inverse`]).
+fn chol_of(g: &Mat<f64>, par: Par) -> Option<(Mat<f64>, Mat<f64>)> {
+    let b = g.ncols();
     let gs = Mat::from_fn(b, b, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
     let llt = gs.llt(Side::Lower).ok()?;
     let l = llt.L().to_owned();
@@ -198,7 +189,7 @@ fn orthonormalize_mgs(
         }
         for attempt in 0..3 {
             let mut z = Mat::from_fn(n, 1, |_, _| rng.next());
-            project_out(&mut z, others, false, par);
+            project_out(&mut z, others, par);
             let mz = spmm(m, z.as_ref(), par);
             w.col_mut(c).copy_from(z.col(0));
             mw.col_mut(c).copy_from(mz.col(0));
@@ -260,9 +251,14 @@ pub(crate) fn dot(a: faer::ColRef<'_, f64>, b: faer::ColRef<'_, f64>) -> f64 {
 /// along columns $i < j$, then is $M$-normalized. Used on modes sorted by $\omega^2$
 /// from different slices, whose mutual $M$-orthogonality is only $O(\text{tol})$: the
 /// correction is applied to the higher mode, whose residual carried the error, so
-/// residuals change by $O(|\varphi_i^\top M\varphi_j|)$ only. Within a chunk of 64 columns the
-/// upper-triangular Cholesky QR ($G = LL^\top$, $\Phi \leftarrow \Phi L^{-\top}$, twice) has the same
-/// ascending-order property. Cost $\approx 2 n m^2$ flops, all matrix–matrix products.
+/// residuals change by $O(|\varphi_i^\top M\varphi_j|)$ only. Within a chunk of 64 columns an
+/// upper-triangular Cholesky QR has the same ascending-order property. Its Gram matrix needs no
+/// second sparse product: with $H = \Phi_{<}^\top M B$ for the chunk $B$ and the $M$-orthonormal
+/// columns before it, $(B - \Phi_{<} H)^\top M (B - \Phi_{<} H) = B^\top M B - H^\top H$, and
+/// $B^\top M B$ is within $O(\text{tol})$ of $I$, so one pass ($G = LL^\top$,
+/// $B \leftarrow B L^{-\top}$) is orthonormal to round-off. A chunk whose Gram matrix is not
+/// safely positive definite (near-duplicate vectors) takes two passes with fresh products, or
+/// column-wise Gram–Schmidt. Cost $\approx 2 n m^2$ flops, all matrix–matrix products.
 pub(crate) fn triangular_m_orthonormalize(phi: &mut Mat<f64>, m: &Csc, par: Par) {
     let total = phi.ncols();
     let chunk = 64;
@@ -270,32 +266,46 @@ pub(crate) fn triangular_m_orthonormalize(phi: &mut Mat<f64>, m: &Csc, par: Par)
     while start < total {
         let w = chunk.min(total - start);
         let mut blk = phi.subcols(start, w).to_owned();
+        let mb = spmm(m, blk.as_ref(), par);
+        let mut g = tall::tn(blk.as_ref(), mb.as_ref(), par);
         if start > 0 {
-            let mb = spmm(m, blk.as_ref(), par);
             let prev = phi.subcols(0, start);
             let h = tall::tn(prev, mb.as_ref(), par);
             tall::nn(blk.as_mut(), Accum::Add, prev, h.as_ref(), -1.0, par);
+            g -= h.transpose() * &h;
         }
-        for _ in 0..2 {
-            let mb = spmm(m, blk.as_ref(), par);
-            match chol_inverse(blk.as_ref(), mb.as_ref(), par) {
-                Some((_, linv)) => {
-                    blk = tall::mul(blk.as_ref(), linv.transpose(), par);
-                }
-                None => {
-                    let mut mb = mb;
-                    for c in 0..w {
-                        mgs_column(&mut blk, &mut mb, c, None);
-                        let nrm = dot(blk.col(c), mb.col(c)).max(0.0).sqrt();
-                        if nrm > 0.0 {
-                            scale_col(&mut blk, &mut mb, c, 1.0 / nrm);
-                        }
+        let near_identity =
+            (0..w).all(|j| (0..w).all(|i| (g[(i, j)] - f64::from(u8::from(i == j))).abs() < 1e-3));
+        match near_identity.then(|| lower_inverse(&g, par)).flatten() {
+            Some(linv) => blk = tall::mul(blk.as_ref(), linv.transpose(), par),
+            None => cholesky_qr_twice(&mut blk, m, par),
+        }
+        phi.subcols_mut(start, w).copy_from(&blk);
+        start += w;
+    }
+}
+
+/// Two passes of $M$-Cholesky QR with fresh products, or column-wise Gram–Schmidt where the
+/// Gram matrix is not numerically positive definite.
+fn cholesky_qr_twice(blk: &mut Mat<f64>, m: &Csc, par: Par) {
+    let w = blk.ncols();
+    for _ in 0..2 {
+        let mb = spmm(m, blk.as_ref(), par);
+        match chol_inverse(blk.as_ref(), mb.as_ref(), par) {
+            Some((_, linv)) => {
+                *blk = tall::mul(blk.as_ref(), linv.transpose(), par);
+            }
+            None => {
+                let mut mb = mb;
+                for c in 0..w {
+                    mgs_column(blk, &mut mb, c, None);
+                    let nrm = dot(blk.col(c), mb.col(c)).max(0.0).sqrt();
+                    if nrm > 0.0 {
+                        scale_col(blk, &mut mb, c, 1.0 / nrm);
                     }
                 }
             }
         }
-        phi.subcols_mut(start, w).copy_from(&blk);
-        start += w;
     }
 }
 
@@ -442,8 +452,9 @@ fn run_in(task: &SliceTask<'_>, v: &mut Mat<f64>, mv: &mut Mat<f64>) -> Result<L
     let mut w = Mat::from_fn(n, b, |_, _| rng.next());
     let mlocked = spmm(task.m, task.locked, par);
     let locked: Basis<'_> = (task.locked, mlocked.as_ref());
-    project_out(&mut w, &[locked], false, par);
-    let (_, mut mv_last) = orthonormalize(&mut w, task.m, &[locked], &mut rng, par);
+    project_out(&mut w, &[locked], par);
+    let mw = spmm(task.m, w.as_ref(), par);
+    let (_, mut mv_last) = orthonormalize(&mut w, mw, task.m, &[locked], &mut rng, par);
     v.subcols_mut(0, b).copy_from(&w);
     mv.subcols_mut(0, b).copy_from(&mv_last);
     let mut q = b;
@@ -466,9 +477,9 @@ fn run_in(task: &SliceTask<'_>, v: &mut Mat<f64>, mv: &mut Mat<f64>) -> Result<L
         let t0 = Instant::now();
         let (r, mw) = {
             let kb: Basis<'_> = (v.subcols(0, q), mv.subcols(0, q));
-            let hcol = project_out(&mut w, &[kb, locked], true, par);
+            let (hcol, mw) = reorthogonalize(&mut w, kb, locked, task.m, par);
             h.submatrix_mut(0, q - b, q, b).copy_from(&hcol);
-            orthonormalize(&mut w, task.m, &[kb, locked], &mut rng, par)
+            orthonormalize(&mut w, mw, task.m, &[kb, locked], &mut rng, par)
         };
         out.t_orth += t0.elapsed().as_secs_f64();
 

@@ -8,6 +8,7 @@
 //!
 //! * [`ldlt`]: sparse $LDL^\top$ of $K - \sigma M$ with its inertia (Sturm count).
 //! * [`lanczos`]: shift-invert block Lanczos in the $M$ inner product.
+//! * `reorth`: reorthogonalization of each new Lanczos block.
 //! * [`slicing`]: spectrum slicing with inertia counts, the public [`real_modes`].
 //! * `lanes`: the lanes' work queues, with work stealing between the two facing lanes.
 //! * [`dense`]: a dense reference solver for tests and small problems.
@@ -18,6 +19,7 @@ pub mod lanczos;
 mod lanes;
 pub mod ldlt;
 mod plan;
+mod reorth;
 pub mod slicing;
 pub mod tall;
 
