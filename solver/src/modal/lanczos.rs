@@ -318,8 +318,22 @@ pub(crate) fn residuals(
     floor: f64,
     par: Par,
 ) -> Vec<f64> {
+    residuals_and_m_norms(k, m, y, omega2, floor, par).0
+}
+
+/// [`residuals`] of the columns of `y` at any scale, with their squared $M$-norms
+/// $y_i^\top M y_i$ from the same products.
+fn residuals_and_m_norms(
+    k: &Csc,
+    m: &Csc,
+    y: MatRef<'_, f64>,
+    omega2: &[f64],
+    floor: f64,
+    par: Par,
+) -> (Vec<f64>, Vec<f64>) {
     // In chunks of 64 columns: KY and MY never exist for all modes at once.
     let mut out = Vec::with_capacity(y.ncols());
+    let mut m_norm2 = Vec::with_capacity(y.ncols());
     let mut start = 0;
     while start < y.ncols() {
         let w = 64.min(y.ncols() - start);
@@ -328,13 +342,15 @@ pub(crate) fn residuals(
         let my = spmm(m, yc, par);
         for j in 0..w {
             let w2 = omega2[start + j];
-            let (mut r2, mut k2, mut m2) = (0.0, 0.0, 0.0);
+            let (mut r2, mut k2, mut m2, mut ym) = (0.0, 0.0, 0.0, 0.0);
             for i in 0..yc.nrows() {
                 let r = ky[(i, j)] - w2 * my[(i, j)];
                 r2 += r * r;
                 k2 += ky[(i, j)] * ky[(i, j)];
                 m2 += my[(i, j)] * my[(i, j)];
+                ym += yc[(i, j)] * my[(i, j)];
             }
+            m_norm2.push(ym);
             let denom = k2.sqrt().max(w2.abs().max(floor) * m2.sqrt());
             out.push(if denom > 0.0 {
                 r2.sqrt() / denom
@@ -344,7 +360,7 @@ pub(crate) fn residuals(
         }
         start += w;
     }
-    out
+    (out, m_norm2)
 }
 
 /// Relative eigenvalue-error estimate of a Ritz pair from the block recurrence:
@@ -526,18 +542,18 @@ fn run_in(task: &SliceTask<'_>, v: &mut Mat<f64>, mv: &mut Mat<f64>) -> Result<L
             let mut c = Mat::<f64>::zeros(b, cand.len());
             matmul(c.as_mut(), Accum::Replace, r.as_ref(), sl.as_ref(), 1.0, Par::Seq);
             tall::nn(y.as_mut(), Accum::Add, w.as_ref(), c.as_ref(), 1.0, par);
-            let my = spmm(task.m, y.as_ref(), par);
-            for j in 0..y.ncols() {
-                let nrm = dot(y.col(j), my.col(j)).max(0.0).sqrt();
+            // The residual does not depend on the scale of y: the products it forms also give
+            // the M-norms that normalize y afterwards.
+            let om2: Vec<f64> = cand.iter().map(|&i| sigma + 1.0 / theta[i]).collect();
+            let (res, m_norm2) = residuals_and_m_norms(task.k, task.m, y.as_ref(), &om2, task.floor, par);
+            for (j, &nrm2) in m_norm2.iter().enumerate() {
+                let nrm = nrm2.max(0.0).sqrt();
                 if nrm > 0.0 {
                     for i in 0..n {
                         y[(i, j)] /= nrm;
                     }
                 }
             }
-            drop(my);
-            let om2: Vec<f64> = cand.iter().map(|&i| sigma + 1.0 / theta[i]).collect();
-            let res = residuals(task.k, task.m, y.as_ref(), &om2, task.floor, par);
             let ok: Vec<usize> = (0..cand.len()).filter(|&j| res[j] <= task.tol).collect();
             let ok_in = ok.iter().filter(|&&j| in_slice_w2(om2[j])).count();
             if trace {
