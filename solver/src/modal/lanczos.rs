@@ -140,11 +140,6 @@ fn chol_inverse(w: MatRef<'_, f64>, mw: MatRef<'_, f64>, par: Par) -> Option<(Ma
     chol_of(&g, par)
 }
 
-/// $L^{-1}$ of the Cholesky factor of the Gram matrix `g`, as [`chol_inverse`].
-fn lower_inverse(g: &Mat<f64>, par: Par) -> Option<Mat<f64>> {
-    chol_of(g, par).map(|(_, linv)| linv)
-}
-
 /// $(L, L^{-1})$ for the Cholesky factor of the symmetrized `g`, or `None` (see [`chol_inverse`]).
 fn chol_of(g: &Mat<f64>, par: Par) -> Option<(Mat<f64>, Mat<f64>)> {
     let b = g.ncols();
@@ -274,10 +269,10 @@ pub(crate) fn triangular_m_orthonormalize(phi: &mut Mat<f64>, m: &Csc, par: Par)
             tall::nn(blk.as_mut(), Accum::Add, prev, h.as_ref(), -1.0, par);
             g -= h.transpose() * &h;
         }
-        let near_identity =
-            (0..w).all(|j| (0..w).all(|i| (g[(i, j)] - f64::from(u8::from(i == j))).abs() < 1e-3));
-        match near_identity.then(|| lower_inverse(&g, par)).flatten() {
-            Some(linv) => blk = tall::mul(blk.as_ref(), linv.transpose(), par),
+        let identity = |i: usize, j: usize| if i == j { 1.0 } else { 0.0 };
+        let near_identity = (0..w).all(|j| (0..w).all(|i| (g[(i, j)] - identity(i, j)).abs() < 1e-3));
+        match near_identity.then(|| chol_of(&g, par)).flatten() {
+            Some((_, linv)) => blk = tall::mul(blk.as_ref(), linv.transpose(), par),
             None => cholesky_qr_twice(&mut blk, m, par),
         }
         phi.subcols_mut(start, w).copy_from(&blk);
