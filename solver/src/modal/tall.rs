@@ -128,24 +128,34 @@ fn sparse_panel(a: &Csc, x: MatRef<'_, f64>, mut y: MatMut<'_, f64>) {
             None => std::borrow::Cow::Owned(x.col(c).iter().copied().collect()),
         })
         .collect();
-    let mut yt = vec![0.0; a.nrows() * PANEL];
-    let mut xj = [0.0; PANEL];
-    for j in 0..a.ncols() {
-        for (v, col) in xj.iter_mut().zip(&columns) {
-            *v = col[j];
-        }
-        for (&i, &v) in a.row_idx_of_col_raw(j).iter().zip(a.val_of_col(j)) {
-            let yi = &mut yt[i * PANEL..(i + 1) * PANEL];
-            for (yv, &xv) in yi.iter_mut().zip(&xj) {
-                *yv += v * xv;
+    PANEL_ROWS.with_borrow_mut(|yt| {
+        yt.clear();
+        yt.resize(a.nrows() * PANEL, 0.0);
+        let mut xj = [0.0; PANEL];
+        for j in 0..a.ncols() {
+            for (v, col) in xj.iter_mut().zip(&columns) {
+                *v = col[j];
+            }
+            for (&i, &v) in a.row_idx_of_col_raw(j).iter().zip(a.val_of_col(j)) {
+                let yi = &mut yt[i * PANEL..(i + 1) * PANEL];
+                for (yv, &xv) in yi.iter_mut().zip(&xj) {
+                    *yv += v * xv;
+                }
             }
         }
-    }
-    for c in 0..w {
-        for (yv, row) in y.as_mut().col_mut(c).iter_mut().zip(yt.chunks_exact(PANEL)) {
-            *yv = row[c];
+        for c in 0..w {
+            for (yv, row) in y.as_mut().col_mut(c).iter_mut().zip(yt.chunks_exact(PANEL)) {
+                *yv = row[c];
+            }
         }
-    }
+    });
+}
+
+thread_local! {
+    /// The row-major panel of Y of [`sparse_panel`], kept per thread from one product to the
+    /// next: a fresh n × 8 buffer (6.7 MB on the default model) is mapped anew by the allocator
+    /// and costs a page fault per 4 KiB, over thousands of products per real-mode solve.
+    static PANEL_ROWS: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
 #[cfg(test)]
