@@ -304,21 +304,10 @@ fn cholesky_qr_twice(blk: &mut Mat<f64>, m: &Csc, par: Par) {
     }
 }
 
-/// True relative residuals of the pairs $(\omega_i^2, y_i)$, see the module docs.
+/// True relative residuals of the pairs $(\omega_i^2, y_i)$ (see the module docs; they do not
+/// depend on the scale of $y_i$), with the squared $M$-norms $y_i^\top M y_i$ from the same
+/// products.
 pub(crate) fn residuals(
-    k: &Csc,
-    m: &Csc,
-    y: MatRef<'_, f64>,
-    omega2: &[f64],
-    floor: f64,
-    par: Par,
-) -> Vec<f64> {
-    residuals_and_m_norms(k, m, y, omega2, floor, par).0
-}
-
-/// [`residuals`] of the columns of `y` at any scale, with their squared $M$-norms
-/// $y_i^\top M y_i$ from the same products.
-fn residuals_and_m_norms(
     k: &Csc,
     m: &Csc,
     y: MatRef<'_, f64>,
@@ -540,7 +529,7 @@ fn run_in(task: &SliceTask<'_>, v: &mut Mat<f64>, mv: &mut Mat<f64>) -> Result<L
             // The residual does not depend on the scale of y: the products it forms also give
             // the M-norms that normalize y afterwards.
             let om2: Vec<f64> = cand.iter().map(|&i| sigma + 1.0 / theta[i]).collect();
-            let (res, m_norm2) = residuals_and_m_norms(task.k, task.m, y.as_ref(), &om2, task.floor, par);
+            let (res, m_norm2) = residuals(task.k, task.m, y.as_ref(), &om2, task.floor, par);
             for (j, &nrm2) in m_norm2.iter().enumerate() {
                 let nrm = nrm2.max(0.0).sqrt();
                 if nrm > 0.0 {

@@ -313,7 +313,7 @@ pub fn real_modes(k: &Csc, m: &Csc, opts: &RealModeOptions<'_>) -> Result<RealMo
     let mut vectors = phi;
     let t0 = Instant::now();
     lanczos::triangular_m_orthonormalize(&mut vectors, m, opts.par);
-    let residuals = lanczos::residuals(k, m, vectors.as_ref(), &omega2, cx.floor, opts.par);
+    let (residuals, _) = lanczos::residuals(k, m, vectors.as_ref(), &omega2, cx.floor, opts.par);
     cx.stats.t_ritz += t0.elapsed().as_secs_f64();
     cx.stats.t_total = t_start.elapsed().as_secs_f64();
     Ok(RealModes {
