@@ -193,7 +193,7 @@ pub fn complex_modes_projected(
 ) -> Result<ComplexModes, StabilityError> {
     check_band(band_hz)?;
     let kr = reduced.stiffness();
-    let eig = solve_qep_band(reduced.m.as_ref(), reduced.c.as_ref(), kr.as_ref(), band_hz)?;
+    let eig = solve_qep_band(reduced.m.as_ref(), reduced.c.as_ref(), kr.as_ref(), band_hz, par)?;
     let all_lambda: Vec<c64> = eig.iter().map(|e| e.lambda).collect();
     let mut picked: Vec<QepEigen> = eig
         .into_iter()

@@ -51,11 +51,11 @@ fn check(a: MatRef<'_, f64>, m: usize, name: &'static str) -> Result<(), Stabili
 }
 
 /// $\tilde A = L^{-1} A L^{-\top}$.
-fn congruence(l: MatRef<'_, f64>, a: MatRef<'_, f64>) -> Mat<f64> {
+fn congruence(l: MatRef<'_, f64>, a: MatRef<'_, f64>, par: Par) -> Mat<f64> {
     let mut t = a.to_owned();
-    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, t.as_mut(), Par::Seq);
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, t.as_mut(), par);
     let mut tt = t.transpose().to_owned();
-    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, tt.as_mut(), Par::Seq);
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, tt.as_mut(), par);
     tt.transpose().to_owned()
 }
 
@@ -127,18 +127,22 @@ pub fn solve_qep(
     c: MatRef<'_, f64>,
     k: MatRef<'_, f64>,
 ) -> Result<Vec<QepEigen>, StabilityError> {
-    solve_qep_with(m, c, k, true, Refine::All)
+    solve_qep_with(m, c, k, true, Refine::All, Par::Seq)
 }
 
 /// [`solve_qep`] with the cluster refinement restricted to eigenvalues whose frequency
-/// Im λ / 2π lies in `band_hz` (each refined cluster costs a complex LU of the problem's size).
+/// Im λ / 2π lies in `band_hz` (each refined cluster costs a complex LU of the problem's size),
+/// the dense eigen-decomposition and products run with `par` (one large solve of a full
+/// analysis; the repeated small solves of the reduced model stay sequential and run in parallel
+/// with each other instead).
 pub fn solve_qep_band(
     m: MatRef<'_, f64>,
     c: MatRef<'_, f64>,
     k: MatRef<'_, f64>,
     band_hz: (f64, f64),
+    par: Par,
 ) -> Result<Vec<QepEigen>, StabilityError> {
-    solve_qep_with(m, c, k, true, Refine::Band(band_hz))
+    solve_qep_with(m, c, k, true, Refine::Band(band_hz), par)
 }
 
 /// [`solve_qep`] without the cluster refinement, for repeated evaluations (the reduced model's
@@ -150,7 +154,7 @@ pub fn solve_qep_unrefined(
     c: MatRef<'_, f64>,
     k: MatRef<'_, f64>,
 ) -> Result<Vec<QepEigen>, StabilityError> {
-    solve_qep_with(m, c, k, true, Refine::Nothing)
+    solve_qep_with(m, c, k, true, Refine::Nothing, Par::Seq)
 }
 
 /// Eigenvalues and right vectors of the quadratic problem, without the left vectors (about 15 %
@@ -161,7 +165,7 @@ pub fn solve_qep_right(
     c: MatRef<'_, f64>,
     k: MatRef<'_, f64>,
 ) -> Result<Vec<QepEigen>, StabilityError> {
-    solve_qep_with(m, c, k, false, Refine::Nothing)
+    solve_qep_with(m, c, k, false, Refine::Nothing, Par::Seq)
 }
 
 /// The scaled companion matrix of the quadratic problem (see the module docs), its time scale
@@ -176,6 +180,7 @@ fn companion(
     m: MatRef<'_, f64>,
     c: MatRef<'_, f64>,
     k: MatRef<'_, f64>,
+    par: Par,
 ) -> Result<Option<Companion>, StabilityError> {
     let n = m.nrows();
     check(m, n, "M_r")?;
@@ -188,8 +193,8 @@ fn companion(
     let llt = ms
         .llt(Side::Lower)
         .map_err(|_| StabilityError::MassNotPositiveDefinite)?;
-    let kt = congruence(llt.L(), k);
-    let ct = congruence(llt.L(), c);
+    let kt = congruence(llt.L(), k, par);
+    let ct = congruence(llt.L(), c, par);
     let (a, w0) = scaled_companion(&kt, &ct);
     Ok(Some(Companion { a, w0, l: llt }))
 }
@@ -203,7 +208,7 @@ pub fn qep_eigenvalues(
     c: MatRef<'_, f64>,
     k: MatRef<'_, f64>,
 ) -> Result<Vec<c64>, StabilityError> {
-    let Some(Companion { a, w0, .. }) = companion(m, c, k)? else {
+    let Some(Companion { a, w0, .. }) = companion(m, c, k, Par::Seq)? else {
         return Ok(Vec::new());
     };
     let big = a.nrows();
@@ -246,9 +251,10 @@ fn solve_qep_with(
     k: MatRef<'_, f64>,
     left: bool,
     refinement: Refine,
+    par: Par,
 ) -> Result<Vec<QepEigen>, StabilityError> {
     let refinement = if left { refinement } else { Refine::Nothing };
-    let Some(Companion { a, w0, l: llt }) = companion(m, c, k)? else {
+    let Some(Companion { a, w0, l: llt }) = companion(m, c, k, par)? else {
         return Ok(Vec::new());
     };
     let n = m.nrows();
@@ -263,7 +269,6 @@ fn solve_qep_with(
         Mat::<f64>::zeros(left_size, left_size),
         Mat::<f64>::zeros(big, big),
     );
-    let par = Par::Seq;
     let scratch = evd_scratch::<f64>(
         big,
         if left {
@@ -333,8 +338,8 @@ fn solve_qep_with(
         }
     }
     drop((ul, ur));
-    solve_upper_triangular_in_place(l.transpose(), xs.as_mut(), Par::Seq);
-    solve_upper_triangular_in_place(l.transpose(), ys.as_mut(), Par::Seq);
+    solve_upper_triangular_in_place(l.transpose(), xs.as_mut(), par);
+    solve_upper_triangular_in_place(l.transpose(), ys.as_mut(), par);
     let column = |a: &Mat<f64>, j: usize| Col::from_fn(n, |r| c64::new(a[(r, 2 * j)], a[(r, 2 * j + 1)]));
     for j in 0..count {
         let xn = column(&xs, j).norm_l2();
@@ -347,7 +352,7 @@ fn solve_qep_with(
     }
     let product = |a: MatRef<'_, f64>| {
         let mut out = Mat::<f64>::zeros(n, 2 * count);
-        faer::linalg::matmul::matmul(out.as_mut(), faer::Accum::Replace, a, xs.as_ref(), 1.0, Par::Seq);
+        faer::linalg::matmul::matmul(out.as_mut(), faer::Accum::Replace, a, xs.as_ref(), 1.0, par);
         out
     };
     // y^H(2λM + C)x needs MX and CX only when there are left vectors.
