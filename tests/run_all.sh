@@ -21,10 +21,11 @@ if [ "$quick" != "--quick" ]; then
   if ! command -v ccx >/dev/null 2>&1; then
     apt-get update && apt-get install -y calculix-ccx
   fi
-  # The two real-mode benchmarks (slender_lattice…, default_model_modes…) print tables and
-  # are run by name; see the README's performance section.
+  # The benchmarks (slender_lattice…, default_model_modes…, default_model_contact_updates)
+  # print tables and are run by name; see the README's performance section.
   cargo test --release --workspace -- --ignored --test-threads=1 \
-    --skip slender_lattice_100k_dof_500_modes --skip default_model_modes_below_2400_hz
+    --skip slender_lattice_100k_dof_500_modes --skip default_model_modes_below_2400_hz \
+    --skip default_model_contact_updates
 fi
 
 if [ -x tests/python/run.sh ]; then

@@ -17,6 +17,7 @@
 //! Eigenvalues λ of $(M_r\lambda^2 + C_r\lambda + K_r - K_f)\varphi = 0$ give the effective damping
 //! ratio ζ = −2 Re λ / |Im λ| (ζ < 0: unstable), frequency |Im λ|/2π (Hz).
 
+pub mod contact_update;
 mod dense;
 mod dynamics;
 mod expm;

@@ -137,16 +137,9 @@ impl ReducedModel {
     /// its work.
     pub fn band_eigenvalues(&self, point: &Parameters) -> Result<Vec<c64>, ReducedError> {
         let pm = self.point_matrices(point)?;
-        let mut values: Vec<c64> = qep_eigenvalues(self.mass.as_ref(), pm.c.as_ref(), pm.k.as_ref())
-            .map_err(|e| ReducedError::Eigen(e.to_string()))?
-            .into_iter()
-            .filter(|l| {
-                let f = l.im / (2.0 * PI);
-                l.im > 0.0 && f >= self.band_hz[0] && f <= self.band_hz[1]
-            })
-            .collect();
-        values.sort_by(|a, b| a.im.total_cmp(&b.im));
-        Ok(values)
+        let values = qep_eigenvalues(self.mass.as_ref(), pm.c.as_ref(), pm.k.as_ref())
+            .map_err(|e| ReducedError::Eigen(e.to_string()))?;
+        Ok(in_band(values, self.band_hz))
     }
 
     /// Label of the basis vector with the largest share of a reduced eigenvector.
@@ -163,4 +156,18 @@ impl ReducedModel {
             .cloned()
             .unwrap_or_else(|| format!("basis vector {}", j + 1))
     }
+}
+
+/// The eigenvalues of `values` with Im λ > 0 whose frequency lies in `band` (Hz), by increasing
+/// frequency.
+pub(crate) fn in_band(values: Vec<c64>, band: [f64; 2]) -> Vec<c64> {
+    let mut values: Vec<c64> = values
+        .into_iter()
+        .filter(|l| {
+            let f = l.im / (2.0 * PI);
+            l.im > 0.0 && f >= band[0] && f <= band[1]
+        })
+        .collect();
+    values.sort_by(|a, b| a.im.total_cmp(&b.im));
+    values
 }

@@ -1,0 +1,329 @@
+//! Contact updates (`ContactBase`): the eigenvalues after a change of μ, `sliding` or
+//! `wheel_load` from one base decomposition. On the 2-DOF mode-coupling oscillator against its
+//! analytic eigenvalues, below and above the flutter threshold μ = 0.2 and at it; on the short
+//! track (slow suite) against the dense solve of `band_eigenvalues`: the same number of modes, each
+//! within 1e-5 relative and its ζ within 1 % of the reduced model's accuracy target
+//! max(5e-4, 5 % of ζ). Prints the time per point:
+//! `cargo test --release -p wheelrail-solver --test reduced_contact_update -- --ignored --nocapture`
+mod common;
+
+use faer::c64;
+use std::time::Instant;
+use wheelrail_solver::analysis::reduce::{reduced_model, DEFAULT_PARTICIPATION_TOL};
+use wheelrail_solver::analysis::{analyze_model, AnalysisOptions};
+use wheelrail_solver::model::{Model, Parameters};
+use wheelrail_solver::reduced::contact_update::ContactCache;
+use wheelrail_solver::reduced::ReducedModel;
+
+/// Largest relative distance from each of `a` to the nearest of `b`, and from each of `b` to `a`.
+fn mismatch(a: &[c64], b: &[c64]) -> f64 {
+    let one_way = |x: &[c64], y: &[c64]| {
+        x.iter()
+            .map(|p| {
+                y.iter()
+                    .map(|q| (p - q).norm() / p.norm())
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .fold(0.0, f64::max)
+    };
+    one_way(a, b).max(one_way(b, a))
+}
+
+/// Largest error of the effective damping ratios of `a` against the nearest of `reference`, as a
+/// share of the reduced model's accuracy target max(5e-4, 5 % of ζ).
+fn zeta_budget(a: &[c64], reference: &[c64]) -> f64 {
+    let zeta = |l: &c64| -2.0 * l.re / l.im.abs();
+    reference
+        .iter()
+        .map(|q| {
+            let near = a
+                .iter()
+                .min_by(|x, y| (*x - q).norm().total_cmp(&(*y - q).norm()))
+                .expect("values");
+            (zeta(near) - zeta(q)).abs() / (5e-4f64).max(0.05 * zeta(q).abs())
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn oscillator_eigenvalues_follow_the_analytic_flutter() {
+    let model = common::oscillator();
+    let base = model.contact_base(&common::at_mu(0.0)).expect("base");
+    for mu in [0.05, 0.1, 0.19, 0.2, 0.21, 0.3, 0.5, 0.8] {
+        let values = base
+            .band_eigenvalues(&model, &common::at_mu(mu))
+            .unwrap_or_else(|e| panic!("mu = {mu}: {e}"));
+        let exact = common::analytic(mu);
+        let err = mismatch(&values, &exact);
+        // At μ = 0.2 the two eigenvalues coincide (a defective pair): each moves as √ of the error.
+        let tol = if mu == 0.2 { 1e-6 } else { 1e-11 };
+        assert!(err < tol, "mu = {mu}: {values:?} vs analytic {exact:?} ({err:e})");
+        let dense = model.band_eigenvalues(&common::at_mu(mu)).expect("dense");
+        assert!(
+            mismatch(&values, &dense) < tol,
+            "mu = {mu}: {values:?} vs dense {dense:?}"
+        );
+    }
+}
+
+#[test]
+fn oscillator_wheel_load_and_sliding_changes_match_the_dense_solve() {
+    let model = common::oscillator();
+    let base = model
+        .contact_base(&common::at_mu(0.3))
+        .expect("base at any μ is taken at μ = 0");
+    let nominal = Parameters::default();
+    for (mu, sliding, load) in [(0.3, 1.0, 1.4), (0.6, 1.0, 0.6), (0.6, 0.0, 1.2), (0.0, 1.0, 1.0)] {
+        let p = Parameters {
+            mu,
+            sliding,
+            wheel_load: load * nominal.wheel_load,
+            ..nominal.clone()
+        };
+        let values = base.band_eigenvalues(&model, &p).expect("update");
+        let dense = model.band_eigenvalues(&p).expect("dense");
+        let err = mismatch(&values, &dense);
+        assert!(
+            err < 1e-11,
+            "mu {mu} sliding {sliding} load ×{load}: {values:?} vs {dense:?}"
+        );
+    }
+    let mut other = common::at_mu(0.3);
+    other.K_RV *= 2.0;
+    assert!(!base.covers(&other));
+    assert!(
+        base.band_eigenvalues(&model, &other).is_err(),
+        "a track change is refused"
+    );
+}
+
+/// The short track with lateral sliding (the slow suite's reduced model).
+fn short_track() -> ReducedModel {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/short_track.toml");
+    let mut model = Model::from_file(&path).expect("model file");
+    model.set("sliding_angle_deg", 90.0).unwrap();
+    let quiet = |_: &str| {};
+    let opts = AnalysisOptions {
+        sensitivities: Vec::new(),
+        progress: &quiet,
+    };
+    let nominal = analyze_model(&model, &opts).expect("nominal analysis");
+    reduced_model(&nominal, DEFAULT_PARTICIPATION_TOL).expect("reduced model")
+}
+
+#[test]
+#[ignore = "slow: builds the short-track reduced model (release mode)"]
+fn short_track_updates_reproduce_the_dense_band_eigenvalues() {
+    let model = short_track();
+    let mut tracks = vec![model.nominal.clone()];
+    let mut stiff = model.nominal.clone();
+    (stiff.K_RV, stiff.K_RL, stiff.C_RV, stiff.C_RL) = (
+        stiff.K_RV * 5.0,
+        stiff.K_RL * 0.3,
+        stiff.C_RV * 20.0,
+        stiff.C_RL * 3.0,
+    );
+    tracks.push(stiff);
+    println!(
+        "{:>5} {:>5} {:>5} {:>6} {:>8} {:>8} {:>7} {:>9} {:>9} {:>9}",
+        "track", "mu", "load", "modes", "active", "largest", "sweeps", "update ms", "dense ms", "mismatch"
+    );
+    for (t, track) in tracks.iter().enumerate() {
+        let mut frictionless = track.clone();
+        frictionless.mu = 0.0;
+        let clock = Instant::now();
+        let base = model.contact_base(&frictionless).expect("base");
+        println!(
+            "track {t}: base {:.0} ms, {} poles",
+            1e3 * clock.elapsed().as_secs_f64(),
+            base.poles()
+        );
+        // Moderate changes of μ from the frictionless base must be solved.
+        for (mu, load) in [(0.0, 1.0), (0.1, 1.0), (0.3, 1.0), (0.3, 1.05)] {
+            let mut p = track.clone();
+            p.mu = mu;
+            p.wheel_load *= load;
+            let clock = Instant::now();
+            let (all, stats) = base
+                .eigenvalues(&model, &p)
+                .unwrap_or_else(|e| panic!("track {t} mu {mu} load ×{load}: {e}"));
+            let t_update = clock.elapsed().as_secs_f64();
+            let clock = Instant::now();
+            let dense = model.band_eigenvalues(&p).expect("dense");
+            let t_dense = clock.elapsed().as_secs_f64();
+            assert_eq!(all.len(), base.poles());
+            let values = base.band_eigenvalues(&model, &p).expect("update");
+            assert_eq!(values.len(), dense.len(), "track {t} mu {mu}: mode count");
+            let err = mismatch(&values, &dense);
+            println!(
+                "{t:>5} {mu:>5.2} {load:>5.2} {:>6} {:>8} {:>8} {:>7} {:>9.1} {:>9.1} {err:>9.1e}",
+                values.len(),
+                stats.active,
+                stats.largest_cluster,
+                stats.sweeps,
+                1e3 * t_update,
+                1e3 * t_dense
+            );
+            let budget = zeta_budget(&values, &dense);
+            assert!(
+                err < 1e-5 && budget < 0.01,
+                "track {t} mu {mu} load ×{load}: eigenvalues differ by {err:e} ({budget:e} of the ζ target)"
+            );
+        }
+    }
+}
+
+/// A sweep of μ and of the wheel load at two tracks through a [`ContactCache`]: every point the
+/// dense solve's eigenvalues as above, whether updated or solved in full.
+#[test]
+#[ignore = "slow: builds the short-track reduced model (release mode)"]
+fn short_track_sweeps_through_the_cache_match_the_dense_solve() {
+    let model = short_track();
+    let cache = ContactCache::new();
+    let (mut t_cache, mut t_dense, mut worst) = (0.0, 0.0, 0.0f64);
+    let mut points = Vec::new();
+    for k in [1.0, 4.0] {
+        for step in 0..=16 {
+            let mut p = model.nominal.clone();
+            p.K_RV *= k;
+            p.mu = 0.05 * step as f64;
+            points.push(p.clone());
+            if step % 4 == 2 {
+                p.wheel_load *= 1.2;
+                points.push(p);
+            }
+        }
+    }
+    for p in &points {
+        let clock = Instant::now();
+        let values = cache.band_eigenvalues(&model, p).expect("cache");
+        t_cache += clock.elapsed().as_secs_f64();
+        let clock = Instant::now();
+        let dense = model.band_eigenvalues(p).expect("dense");
+        t_dense += clock.elapsed().as_secs_f64();
+        assert_eq!(values.len(), dense.len(), "mu {}: mode count", p.mu);
+        let err = mismatch(&values, &dense);
+        let budget = zeta_budget(&values, &dense);
+        assert!(
+            err < 1e-5 && budget < 0.01,
+            "mu {} load {}: eigenvalues differ by {err:e} ({budget:e} of the ζ target)",
+            p.mu,
+            p.wheel_load
+        );
+        worst = worst.max(err);
+    }
+    let c = cache.counts();
+    println!(
+        "{} points: cache {:.2} s ({} updates from {} bases, {} solved in full of which {} after a refused update), dense {:.2} s; largest mismatch {worst:.1e}",
+        points.len(),
+        t_cache,
+        c.updates,
+        c.bases,
+        c.full,
+        c.refused,
+        t_dense
+    );
+    assert_eq!(c.updates + c.full, points.len());
+    assert!(c.updates > points.len() / 2, "most points are updates: {c:?}");
+}
+
+/// Benchmark on the default model (run by name; a table for the README): a μ sweep at the
+/// nominal track and a μ × K_RV grid through a [`ContactCache`] against the dense eigenvalues-only
+/// solve of every point. `WR_REDUCED=FILE` (from `wheelrail reduce`) skips building the reduced
+/// model (about three minutes).
+/// `cargo test --release -p wheelrail-solver --test reduced_contact_update default_model_contact_updates -- --ignored --nocapture`
+#[test]
+#[ignore = "benchmark: the default model (minutes)"]
+fn default_model_contact_updates() {
+    let model = match std::env::var("WR_REDUCED") {
+        Ok(path) => ReducedModel::load(std::path::Path::new(&path)).expect("reduced model file"),
+        Err(_) => {
+            let quiet = |_: &str| {};
+            let opts = AnalysisOptions {
+                sensitivities: Vec::new(),
+                progress: &quiet,
+            };
+            let nominal = analyze_model(&Model::default(), &opts).expect("nominal analysis");
+            reduced_model(&nominal, DEFAULT_PARTICIPATION_TOL).expect("reduced model")
+        }
+    };
+    println!(
+        "reduced model: {} coordinates, band {:?} Hz",
+        model.size(),
+        model.band_hz
+    );
+    println!(
+        "{:>26} {:>6} {:>8} {:>8} {:>7} {:>9} {:>5} {:>7} {:>4} {:>7} {:>8} {:>9}",
+        "study",
+        "points",
+        "cache s",
+        "dense s",
+        "updates",
+        "update ms",
+        "bases",
+        "base s",
+        "full",
+        "refused",
+        "max |dl|",
+        "dz/budget"
+    );
+    let sweep: Vec<Parameters> = (0..=40)
+        .map(|k| Parameters {
+            mu: 0.02 * k as f64,
+            ..model.nominal.clone()
+        })
+        .collect();
+    let grid: Vec<Parameters> = [0.2, 0.5, 1.0, 2.0, 5.0]
+        .iter()
+        .flat_map(|&f| {
+            let nominal = model.nominal.clone();
+            (0..=8).map(move |k| Parameters {
+                mu: 0.1 * k as f64,
+                K_RV: nominal.K_RV * f,
+                ..nominal.clone()
+            })
+        })
+        .collect();
+    for (name, points) in [
+        ("mu sweep 0-0.8, 41 steps", &sweep),
+        ("mu x K_RV grid 9 x 5", &grid),
+    ] {
+        let cache = ContactCache::new();
+        let (mut t_cache, mut t_dense, mut worst, mut budget) = (0.0, 0.0, 0.0f64, 0.0f64);
+        let (mut t_updates, mut t_bases) = (0.0, 0.0);
+        for p in points.iter() {
+            let before = cache.counts();
+            let clock = Instant::now();
+            let values = cache.band_eigenvalues(&model, p).expect("cache");
+            let t = clock.elapsed().as_secs_f64();
+            t_cache += t;
+            let after = cache.counts();
+            if after.bases > before.bases {
+                t_bases += t;
+            } else if after.updates > before.updates {
+                t_updates += t;
+            }
+            let clock = Instant::now();
+            let dense = model.band_eigenvalues(p).expect("dense");
+            t_dense += clock.elapsed().as_secs_f64();
+            assert_eq!(values.len(), dense.len(), "mu {}: mode count", p.mu);
+            worst = worst.max(mismatch(&values, &dense));
+            budget = budget.max(zeta_budget(&values, &dense));
+        }
+        let c = cache.counts();
+        println!(
+            "{name:>26} {:>6} {t_cache:>8.2} {t_dense:>8.2} {:>7} {:>9.1} {:>5} {:>7.2} {:>4} {:>7} {worst:>8.1e} {budget:>9.1e}",
+            points.len(),
+            c.updates,
+            1e3 * t_updates / (c.updates - c.bases).max(1) as f64,
+            c.bases,
+            t_bases / c.bases.max(1) as f64,
+            c.full,
+            c.refused
+        );
+        assert!(
+            worst < 1e-5 && budget < 0.01,
+            "{name}: eigenvalues differ by {worst:e} ({budget:e} of the ζ target)"
+        );
+    }
+}
