@@ -6,13 +6,17 @@ use num_complex::Complex64;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use wheelrail_solver::model::{Model, SPECS};
 use wheelrail_solver::mtx::UserMatrices;
+use wheelrail_solver::reduced::contact_update::{CacheCounts, ContactCache};
 use wheelrail_solver::reduced::{ReducedError, ReducedModel};
 use wheelrail_solver::stability::Sensitivity;
 
-/// The reduced model as a [`StabilityModel`]; parameters are the model vocabulary.
+/// The reduced model as a [`StabilityModel`]; parameters are the model vocabulary. Eigenvalue-only
+/// evaluations of points that differ in `mu`, `sliding` or `wheel_load` alone are contact updates
+/// ([`ContactCache`]).
 pub struct ReducedStability {
     pub model: ReducedModel,
     count: AtomicUsize,
+    contact: ContactCache,
 }
 
 impl ReducedStability {
@@ -20,7 +24,13 @@ impl ReducedStability {
         ReducedStability {
             model,
             count: AtomicUsize::new(0),
+            contact: ContactCache::new(),
         }
+    }
+
+    /// How the eigenvalue-only evaluations were solved.
+    pub fn contact_counts(&self) -> CacheCounts {
+        self.contact.counts()
     }
 }
 
@@ -98,7 +108,10 @@ impl StabilityModel for ReducedStability {
     fn evaluate_spectrum(&self, point: &Point) -> Result<Evaluation, ModelEvalError> {
         self.count.fetch_add(1, Ordering::Relaxed);
         let m = point_model(&self.model.nominal, point)?;
-        let values = self.model.band_eigenvalues(&m.params).map_err(reduced_error)?;
+        let values = self
+            .contact
+            .band_eigenvalues(&self.model, &m.params)
+            .map_err(reduced_error)?;
         Ok(Evaluation {
             modes: values
                 .into_iter()
