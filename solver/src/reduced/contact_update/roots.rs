@@ -9,11 +9,12 @@
 //!
 //! $s \in \operatorname{eig}\big(\Lambda_S - B_S^T (I + G_R(s))^{-1} A_S\big)$,
 //!
-//! (for one pole: $s = \lambda_i - b_i^T(I + G_R(s))^{-1}a_i$), solved by fixed-point iteration
-//! from s = λ: $G_R$ is smooth near the group, since the poles it holds are far from it relative to
-//! their coupling. One sweep evaluates $G_R$ at every moving root as one complex matrix product
-//! (roots × poles times poles × c²). A group whose mirror image is another group is solved once
-//! and its roots conjugated.
+//! (for one pole: $s = \lambda_i - b_i^T(I + G_R(s))^{-1}a_i$), solved from s = λ by successive
+//! linear problems (Newton's method for one pole) or, in a large group, Ehrlich–Aberth steps
+//! ([`group_roots`]): $G_R$ is smooth near the group, since the poles it holds are far from it
+//! relative to their coupling. One sweep evaluates $G_R$ and $G_R'$ at every moving root as two
+//! complex matrix products (roots × poles times poles × c²). A group whose mirror image is
+//! another group is solved once and its roots conjugated.
 
 use super::UpdateStats;
 use crate::reduced::ReducedError;
@@ -22,7 +23,7 @@ use faer::linalg::evd::{evd_cplx, evd_scratch, ComputeEigenvectors};
 use faer::{c64, Accum, Mat, MatRef, Par};
 
 /// Poles are grouped when their coupling reaches this share of their distance.
-pub const COUPLING: f64 = 0.3;
+const COUPLING: f64 = 0.3;
 /// A pole whose reach is below this share of max(|λ|, 1 rad/s) does not move.
 const DEFLATE: f64 = 1e-14;
 /// Relative change (of max(|s|, 1 rad/s)) below which a root has converged …
