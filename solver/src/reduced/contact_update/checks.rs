@@ -32,27 +32,11 @@ impl ContactBase {
 
     /// The moment identities of the expansion (module docs), for the normal and sliding rows.
     pub(super) fn check_moments(&self, model: &ReducedModel) -> Result<(), ReducedError> {
-        let l = crate::reduced::state_eigen::mass_factor(model.mass.as_ref())?;
-        let g = &model.normal_rows;
-        let nc = g.nrows();
-        let inv = |rows: &Mat<f64>| {
-            // g M⁻¹ rowsᵀ = (L⁻¹gᵀ)ᵀ (L⁻¹rowsᵀ)
-            let solve = |m: &Mat<f64>| {
-                let mut t = m.transpose().to_owned();
-                faer::linalg::triangular_solve::solve_lower_triangular_in_place(
-                    l.as_ref(),
-                    t.as_mut(),
-                    faer::Par::Seq,
-                );
-                t
-            };
-            crate::reduced::dense::mul(solve(g).transpose(), solve(rows).as_ref())
-        };
-        for (y, rows, what) in [
-            (&self.yg, g, "normal"),
-            (&self.yh, &model.tangent_rows, "sliding"),
+        let nc = model.normal_rows.nrows();
+        for (y, target, what) in [
+            (&self.yg, &self.mass_gg, "normal"),
+            (&self.yh, &self.mass_gh, "sliding"),
         ] {
-            let target = inv(rows);
             let (mut m0, mut m1) = (Mat::<c64>::zeros(nc, nc), Mat::<c64>::zeros(nc, nc));
             let (mut s0, mut s1) = (0.0, 0.0);
             for i in 0..self.lambda.len() {
@@ -117,7 +101,8 @@ impl ContactBase {
     pub(super) fn check_traces(&self, values: &[c64], dk: f64, df: f64) -> Result<(), ReducedError> {
         let sum: c64 = values.iter().sum();
         let sum_sq: c64 = values.iter().map(|s| s * s).sum();
-        let trace = dk * self.trace_gg - df * self.trace_gh;
+        let trace_of = |m: &Mat<f64>| (0..m.nrows()).map(|i| m[(i, i)]).sum::<f64>();
+        let trace = dk * trace_of(&self.mass_gg) - df * trace_of(&self.mass_gh);
         let e1 = (sum - self.sum).norm();
         let e2 = (sum_sq - self.sum_sq + 2.0 * trace).norm();
         let nc = self.a.ncols();

@@ -81,9 +81,9 @@ pub struct ContactBase {
     /// $g\bar y_i$ and $h\bar y_i$ (2N × c): $b_i = \delta_k\,g\bar y_i - \delta_f\,h\bar y_i$.
     yg: Mat<c64>,
     yh: Mat<c64>,
-    /// tr(g M⁻¹ gᵀ) and tr(g M⁻¹ hᵀ), for the trace identity.
-    trace_gg: f64,
-    trace_gh: f64,
+    /// g M⁻¹ gᵀ and g M⁻¹ hᵀ (c × c), for the moment and trace identities.
+    mass_gg: Mat<f64>,
+    mass_gh: Mat<f64>,
     sum: c64,
     sum_sq: c64,
     scale: f64,
@@ -183,23 +183,6 @@ impl ContactBase {
                 partner.extend([i + 1, i]);
             }
         }
-        let l = super::state_eigen::mass_factor(model.mass.as_ref())?;
-        let inv_trace = |rows: &Mat<f64>| -> f64 {
-            // tr(g M⁻¹ rowsᵀ) = Σ_c (L⁻¹g_c)·(L⁻¹rows_c)
-            let solve = |m: &Mat<f64>| {
-                let mut t = m.transpose().to_owned();
-                faer::linalg::triangular_solve::solve_lower_triangular_in_place(
-                    l.as_ref(),
-                    t.as_mut(),
-                    faer::Par::Seq,
-                );
-                t
-            };
-            let (lg, lr) = (solve(g), solve(rows));
-            (0..nc)
-                .map(|c| (0..lg.nrows()).map(|r| lg[(r, c)] * lr[(r, c)]).sum::<f64>())
-                .sum()
-        };
         let sum_inv = lambda.iter().map(|l| l.inv()).sum();
         let scale_inv = lambda.iter().map(|l| l.norm().recip()).sum();
         let sum = lambda.iter().sum();
@@ -211,8 +194,8 @@ impl ContactBase {
             k_h,
             friction: mu_eff * k_h,
             contact_term,
-            trace_gg: inv_trace(g),
-            trace_gh: inv_trace(h),
+            mass_gg: mass_flexibility(model, g)?,
+            mass_gh: mass_flexibility(model, h)?,
             lambda,
             partner,
             a,
@@ -288,6 +271,24 @@ impl ContactBase {
         let (values, _) = self.eigenvalues(model, point)?;
         Ok(super::select::in_band(values, model.band_hz))
     }
+}
+
+/// $g M^{-1} r^T$ for the normal rows g and `rows` r of `model`: $(L^{-1}g^T)^T(L^{-1}r^T)$.
+fn mass_flexibility(model: &ReducedModel, rows: &Mat<f64>) -> Result<Mat<f64>, ReducedError> {
+    let l = super::state_eigen::mass_factor(model.mass.as_ref())?;
+    let solve = |m: &Mat<f64>| {
+        let mut t = m.transpose().to_owned();
+        faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+            l.as_ref(),
+            t.as_mut(),
+            faer::Par::Seq,
+        );
+        t
+    };
+    Ok(super::dense::mul(
+        solve(&model.normal_rows).transpose(),
+        solve(rows).as_ref(),
+    ))
 }
 
 /// Whether `a` and `b` differ in the contact parameters alone.
