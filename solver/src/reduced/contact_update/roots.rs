@@ -12,10 +12,11 @@
 //! (for one pole: $s = \lambda_i - b_i^T(I + G_R(s))^{-1}a_i$), solved from s = λ by successive
 //! linear problems (Newton's method for one pole) or, in a large group, Ehrlich–Aberth steps
 //! ([`group_roots`]): $G_R$ is smooth near the group, since the poles it holds are far from it
-//! relative to their coupling. One sweep evaluates $G_R$ and $G_R'$ at every moving root as two
-//! complex matrix products (roots × poles times poles × c²). A group whose mirror image is
-//! another group is solved once and its roots conjugated.
+//! relative to their coupling. One sweep evaluates $G_R$ and $G_R'$ at every moving root in two
+//! real matrix products over the conjugate pairs of poles ([`super::resolvent`]). A group whose
+//! mirror image is another group is solved once and its roots conjugated.
 
+use super::resolvent::{PoleSums, Sums};
 use super::UpdateStats;
 use crate::reduced::ReducedError;
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -83,15 +84,7 @@ pub fn solve(
     }
     stats.clusters = group_of.iter().max().map_or(0, |m| m + 1);
     stats.largest_cluster = solved.iter().map(|g| g.poles.len()).max().unwrap_or(0);
-    // Pole position among the active ones, and the products a_j b_j^T (active × c²).
-    let mut slot = vec![usize::MAX; np];
-    for (k, &i) in active.iter().enumerate() {
-        slot[i] = k;
-    }
-    let p = Mat::<c64>::from_fn(active.len(), nc * nc, |k, pq| {
-        a[(active[k], pq / nc)] * b[(active[k], pq % nc)]
-    });
-    let active_lambda: Vec<c64> = active.iter().map(|&i| lambda[i]).collect();
+    let mut sums = PoleSums::new(&active, lambda, partner, a, b);
     for sweep in 1..=MAX_SWEEPS {
         stats.sweeps = sweep;
         // Rows: each root of an unfinished group, and the centre of a group solved by pencils.
@@ -105,29 +98,8 @@ pub fn solve(
         if rows.is_empty() {
             break;
         }
-        let mut d = Mat::<c64>::from_fn(rows.len(), active.len(), |r, k| {
-            (rows[r].1 - active_lambda[k]).inv()
-        });
-        for (r, &(gi, _)) in rows.iter().enumerate() {
-            for &i in &solved[gi].poles {
-                d[(r, slot[i])] = c64::new(0.0, 0.0);
-            }
-        }
-        // G_R and its derivative G_R' = −Σ a_j b_jᵀ/(s − λ_j)² at every row.
-        let d2 = Mat::<c64>::from_fn(d.nrows(), d.ncols(), |r, k| -(d[(r, k)] * d[(r, k)]));
-        let product = |m: &Mat<c64>| {
-            let mut out = Mat::<c64>::zeros(m.nrows(), nc * nc);
-            faer::linalg::matmul::matmul(
-                out.as_mut(),
-                Accum::Replace,
-                m.as_ref(),
-                p.as_ref(),
-                c64::new(1.0, 0.0),
-                Par::Seq,
-            );
-            out
-        };
-        let (g0, g1) = (product(&d), product(&d2));
+        let points: Vec<c64> = rows.iter().map(|&(_, s)| s).collect();
+        let Sums { g0, g1 } = sums.evaluate(lambda, &points, |r| &solved[rows[r].0].poles);
         let mut r = 0;
         for g in solved.iter_mut().filter(|g| !g.done) {
             let rows_of = g.poles.len() + usize::from(uses_centre(g.poles.len()));
@@ -190,8 +162,13 @@ fn groups(lambda: &[c64], active: &[usize], reach: &[f64], dot: &dyn Fn(usize, u
         let shifted_i = lambda[i] - dot(i, i);
         for &q in &order[pos + 1..] {
             let j = active[q];
-            if lambda[j].im - lambda[i].im > radius {
+            let gap = lambda[j].im - lambda[i].im;
+            if gap > radius {
                 break;
+            }
+            // The same bound with the pair's own reaches: most pairs end here, without products.
+            if (reach[i] * reach[j]).sqrt() / COUPLING + reach[i] + reach[j] < gap {
+                continue;
             }
             let d0 = (lambda[i] - lambda[j]).norm();
             let d1 = (shifted_i - lambda[j] + dot(j, j)).norm();
