@@ -4,9 +4,10 @@
 //! satisfy its equations: right and left residuals within the refinement tolerance,
 //! y^H(2λM + C)x = 1, and the vectors of a cluster must span its whole eigenspace.
 
+use faer::linalg::solvers::DenseSolveCore;
 use faer::{c64, Col, Mat, MatRef};
 use wheelrail_solver::stability::refine::REFINE_RESIDUAL;
-use wheelrail_solver::stability::solve_qep;
+use wheelrail_solver::stability::{solve_qep, solve_qep_symmetric};
 
 /// Residual ρ = ‖Q(λ)v‖ / (|λ|²‖Mv‖ + |λ|‖Cv‖ + ‖Kv‖) of `v` for the pencil (m, c, k).
 fn residual(m: MatRef<'_, f64>, c: MatRef<'_, f64>, k: MatRef<'_, f64>, l: c64, v: &Col<c64>) -> f64 {
@@ -106,4 +107,62 @@ fn repeated_modes_have_sound_vectors_spanning_their_eigenspace() {
             );
         }
     }
+}
+
+/// Without friction the problem is symmetric and [`solve_qep_symmetric`] takes the left vectors
+/// as conjugates of the right ones. The whole set must expand the resolvent
+/// $Q(s)^{-1} = \sum_i x_i y_i^H/(s - \lambda_i)$ over all 2n eigenvalues, whose first two
+/// moments are known: $\sum_i x_i y_i^H = 0$ and $\sum_i \lambda_i x_i y_i^H = M^{-1}$. That fails
+/// when the left vectors of a cluster of repeated modes are not bi-orthogonal to its right ones.
+#[test]
+fn symmetric_problems_take_conjugate_left_vectors_that_expand_the_resolvent() {
+    let (m, c, k) = repeated(4, 0.0);
+    let eig = solve_qep_symmetric(m.as_ref(), c.as_ref(), k.as_ref()).expect("solves");
+    let general = solve_qep(m.as_ref(), c.as_ref(), k.as_ref()).expect("solves");
+    let n = m.nrows();
+    assert_eq!(eig.len(), general.len());
+    for (e, g) in eig.iter().zip(&general) {
+        assert!(
+            (e.lambda - g.lambda).norm() <= 1e-12 * g.lambda.norm(),
+            "{} vs {}",
+            e.lambda,
+            g.lambda
+        );
+        let r = residual(m.as_ref(), c.as_ref(), k.as_ref(), e.lambda, &e.x);
+        let (mt, ct, kt) = (m.transpose(), c.transpose(), k.transpose());
+        let l = residual(mt, ct, kt, e.lambda.conj(), &e.y);
+        assert!(
+            r <= REFINE_RESIDUAL && l <= REFINE_RESIDUAL,
+            "λ = {}: residuals {r:.1e}, {l:.1e}",
+            e.lambda
+        );
+    }
+    let (mut first, mut second) = (Mat::<c64>::zeros(n, n), Mat::<c64>::zeros(n, n));
+    for e in &eig {
+        let copies: &[(c64, bool)] = if e.real {
+            &[(e.lambda, false)]
+        } else {
+            &[(e.lambda, false), (e.lambda.conj(), true)]
+        };
+        for &(l, conj) in copies {
+            for i in 0..n {
+                for j in 0..n {
+                    let (x, y) = (e.x[i], e.y[j].conj());
+                    let t = if conj { (x * y).conj() } else { x * y };
+                    first[(i, j)] += t;
+                    second[(i, j)] += l * t;
+                }
+            }
+        }
+    }
+    let m_inv = m.partial_piv_lu().inverse();
+    let scale = m_inv.norm_l2();
+    let err0 = first.norm_l2() / scale;
+    let err1 = Mat::from_fn(n, n, |i, j| second[(i, j)] - c64::new(m_inv[(i, j)], 0.0)).norm_l2() / scale;
+    assert!(err0 < 1e-9 && err1 < 1e-9, "moment errors {err0:.1e}, {err1:.1e}");
+    let (_, _, unsymmetric) = repeated(4, 0.1);
+    assert!(
+        solve_qep_symmetric(m.as_ref(), c.as_ref(), unsymmetric.as_ref()).is_err(),
+        "an unsymmetric stiffness is refused"
+    );
 }

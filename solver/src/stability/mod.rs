@@ -17,11 +17,12 @@ pub mod projection;
 pub mod qep;
 pub mod refine;
 pub mod sensitivity;
+mod symmetric;
 
 pub use projection::{project, project_system, ReducedSystem};
 pub use qep::{
-    evd_params, qep_eigenvalues, solve_qep, solve_qep_band, solve_qep_right, solve_qep_unrefined, QepEigen,
-    UNBLOCKED_SCHUR_MAX,
+    evd_params, qep_eigenvalues, solve_qep, solve_qep_band, solve_qep_right, solve_qep_symmetric,
+    solve_qep_unrefined, QepEigen, UNBLOCKED_SCHUR_MAX,
 };
 pub use sensitivity::{
     damping_ratio_derivative, sensitivity_dense, sensitivity_sparse, DenseDerivative, Sensitivity,
@@ -54,6 +55,9 @@ pub enum StabilityError {
     /// The dense eigensolver did not converge.
     #[error("dense eigensolver did not converge")]
     NoConvergence,
+    /// A matrix that must be symmetric is not.
+    #[error("matrix `{0}` is not symmetric")]
+    Unsymmetric(&'static str),
     /// Invalid argument.
     #[error("invalid argument `{name}` = {value}: {allowed}")]
     Invalid {

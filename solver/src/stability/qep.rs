@@ -127,7 +127,7 @@ pub fn solve_qep(
     c: MatRef<'_, f64>,
     k: MatRef<'_, f64>,
 ) -> Result<Vec<QepEigen>, StabilityError> {
-    solve_qep_with(m, c, k, true, Refine::All, Par::Seq)
+    solve_qep_with(m, c, k, Left::Solve, Refine::All, Par::Seq)
 }
 
 /// [`solve_qep`] with the cluster refinement restricted to eigenvalues whose frequency
@@ -142,7 +142,7 @@ pub fn solve_qep_band(
     band_hz: (f64, f64),
     par: Par,
 ) -> Result<Vec<QepEigen>, StabilityError> {
-    solve_qep_with(m, c, k, true, Refine::Band(band_hz), par)
+    solve_qep_with(m, c, k, Left::Solve, Refine::Band(band_hz), par)
 }
 
 /// [`solve_qep`] without the cluster refinement, for repeated evaluations (the reduced model's
@@ -154,7 +154,7 @@ pub fn solve_qep_unrefined(
     c: MatRef<'_, f64>,
     k: MatRef<'_, f64>,
 ) -> Result<Vec<QepEigen>, StabilityError> {
-    solve_qep_with(m, c, k, true, Refine::Nothing, Par::Seq)
+    solve_qep_with(m, c, k, Left::Solve, Refine::Nothing, Par::Seq)
 }
 
 /// Eigenvalues and right vectors of the quadratic problem, without the left vectors (about 15 %
@@ -165,7 +165,40 @@ pub fn solve_qep_right(
     c: MatRef<'_, f64>,
     k: MatRef<'_, f64>,
 ) -> Result<Vec<QepEigen>, StabilityError> {
-    solve_qep_with(m, c, k, false, Refine::Nothing, Par::Seq)
+    solve_qep_with(m, c, k, Left::Skip, Refine::Nothing, Par::Seq)
+}
+
+/// [`solve_qep`] for a symmetric problem (M, C and K symmetric, as without friction): its left
+/// vectors are the conjugates of the right ones ($y^H Q(\lambda) = (Q(\lambda)\,x)^T$ for
+/// $y = \bar x$), so the Schur form's left vectors are not computed (about a quarter of the dense
+/// work) and only the right vectors of poor clusters are refined. An unsymmetric problem is
+/// refused.
+pub fn solve_qep_symmetric(
+    m: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    k: MatRef<'_, f64>,
+) -> Result<Vec<QepEigen>, StabilityError> {
+    for (a, name) in [(m, "M_r"), (c, "C_r"), (k, "K_r")] {
+        let asymmetry = (a - a.transpose()).norm_l2();
+        if asymmetry > SYMMETRY_TOL * a.norm_l2() {
+            return Err(StabilityError::Unsymmetric(name));
+        }
+    }
+    solve_qep_with(m, c, k, Left::Conjugate, Refine::All, Par::Seq)
+}
+
+/// Relative asymmetry up to which [`solve_qep_symmetric`] takes a matrix as symmetric.
+const SYMMETRY_TOL: f64 = 1e-13;
+
+/// How the left vectors are obtained.
+#[derive(Clone, Copy, PartialEq)]
+enum Left {
+    /// From the Schur form.
+    Solve,
+    /// As the conjugates of the right vectors (symmetric problems).
+    Conjugate,
+    /// Not at all (`y` is zero).
+    Skip,
 }
 
 /// The scaled companion matrix of the quadratic problem (see the module docs), its time scale
@@ -249,11 +282,16 @@ fn solve_qep_with(
     m: MatRef<'_, f64>,
     c: MatRef<'_, f64>,
     k: MatRef<'_, f64>,
-    left: bool,
+    left_vectors: Left,
     refinement: Refine,
     par: Par,
 ) -> Result<Vec<QepEigen>, StabilityError> {
-    let refinement = if left { refinement } else { Refine::Nothing };
+    let refinement = if left_vectors == Left::Skip {
+        Refine::Nothing
+    } else {
+        refinement
+    };
+    let left = left_vectors == Left::Solve;
     let Some(Companion { a, w0, l: llt }) = companion(m, c, k, par)? else {
         return Ok(Vec::new());
     };
@@ -339,7 +377,16 @@ fn solve_qep_with(
     }
     drop((ul, ur));
     solve_upper_triangular_in_place(l.transpose(), xs.as_mut(), par);
-    solve_upper_triangular_in_place(l.transpose(), ys.as_mut(), par);
+    if left {
+        solve_upper_triangular_in_place(l.transpose(), ys.as_mut(), par);
+    }
+    if left_vectors == Left::Conjugate {
+        ys = Mat::from_fn(
+            n,
+            2 * count,
+            |r, j| if j % 2 == 0 { xs[(r, j)] } else { -xs[(r, j)] },
+        );
+    }
     let column = |a: &Mat<f64>, j: usize| Col::from_fn(n, |r| c64::new(a[(r, 2 * j)], a[(r, 2 * j + 1)]));
     for j in 0..count {
         let xn = column(&xs, j).norm_l2();
@@ -356,7 +403,7 @@ fn solve_qep_with(
         out
     };
     // y^H(2λM + C)x needs MX and CX only when there are left vectors.
-    let (mx, cx) = if left {
+    let (mx, cx) = if left_vectors != Left::Skip {
         (product(m), product(c))
     } else {
         (Mat::zeros(n, 2 * count), Mat::zeros(n, 2 * count))
@@ -412,7 +459,16 @@ fn solve_qep_with(
             }
             _ => true,
         };
-        refine::refine_poor_vectors(refine::Pencil { m, c, k }, &mut out, &rho, &relevant);
+        let changed = refine::refine_poor_vectors(
+            refine::Pencil { m, c, k },
+            &mut out,
+            &rho,
+            &relevant,
+            left_vectors == Left::Conjugate,
+        );
+        if left_vectors == Left::Conjugate {
+            super::symmetric::conjugate_left_vectors(&mut out, &changed, (m, c, k));
+        }
     }
     Ok(out)
 }

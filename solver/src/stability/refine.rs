@@ -207,13 +207,17 @@ fn nearest_pairs(targets: &[c64], mut pairs: Vec<(c64, Col<c64>)>) -> Vec<Option
 /// `eig` whose residual exceeds [`REFINE_RESIDUAL`] (`rho`: those of the right vectors) or whose
 /// cluster's vectors are dependent. Every cluster of two or more is then made bi-orthogonal, $Y^H Q'(\lambda) X = I$ (within an exactly
 /// repeated eigenvalue any pairing of left and right vectors is as good as another, and the
-/// separately computed ones need not match), and the condition numbers are recomputed.
+/// separately computed ones need not match), and the condition numbers are recomputed. With
+/// `symmetric` only the right vectors are treated (the caller conjugates them into left ones).
+/// Returns the indices whose right vector was replaced.
 pub(crate) fn refine_poor_vectors(
     p: Pencil<'_>,
     eig: &mut [super::QepEigen],
     rho: &[f64],
     relevant: &dyn Fn(c64) -> bool,
-) {
+    symmetric: bool,
+) -> Vec<usize> {
+    let mut changed = Vec::new();
     let n = p.m.nrows();
     let values: Vec<c64> = eig.iter().map(|e| e.lambda).collect();
     let transposed = Pencil {
@@ -245,9 +249,14 @@ pub(crate) fn refine_poor_vectors(
                     if r < rho[i] || (dependent && r <= REFINE_RESIDUAL) {
                         eig[i].lambda = l;
                         eig[i].x = x;
+                        changed.push(i);
                     }
                 }
             }
+        }
+        if symmetric {
+            // The caller takes the left vectors from the (refined) right ones.
+            continue;
         }
         let ys = Mat::from_fn(n, members.len(), |r, c| eig[members[c]].y[r]);
         let left_dependent = deficient(&ys);
@@ -272,6 +281,7 @@ pub(crate) fn refine_poor_vectors(
         }
         biorthogonalize(p, eig, &members);
     }
+    changed
 }
 
 /// Whether the columns of `v` (one cluster's vectors), each scaled to unit length, are nearly

@@ -25,13 +25,14 @@
 
 mod cache;
 mod checks;
+mod resolvent;
 mod roots;
 
 pub use cache::{CacheCounts, ContactCache};
 
 use super::{ReducedError, ReducedModel};
 use crate::model::{Parameters, SPECS};
-use crate::stability::{solve_qep, QepEigen};
+use crate::stability::{solve_qep_symmetric, QepEigen};
 use crate::system::CONTACT_STIFFNESS;
 use faer::{c64, Mat};
 
@@ -100,7 +101,8 @@ impl ReducedModel {
     /// The base of contact updates at `point`'s track parameters and wheel load without friction
     /// (μ = 0: the problem is symmetric; with friction the repeated modes of the axisymmetric
     /// wheels turn into nearly defective pairs, whose eigenvectors expand the resolvent poorly):
-    /// one dense eigen-solve with left and right vectors, clusters refined. Fails when the model's
+    /// one dense eigen-solve for the right vectors, clusters refined, whose conjugates are the
+    /// left vectors ([`crate::stability::solve_qep_symmetric`]). Fails when the model's
     /// contact matrices are not of the rank-one form the update needs (e.g. matrices from
     /// elsewhere) or the base vectors fail the moment identities.
     pub fn contact_base(&self, point: &Parameters) -> Result<ContactBase, ReducedError> {
@@ -108,7 +110,7 @@ impl ReducedModel {
         key.mu = 0.0;
         let pm = self.point_matrices(&key)?;
         let contact_term = self.check_contact_rank()?;
-        let eig = solve_qep(self.mass.as_ref(), pm.c.as_ref(), pm.k.as_ref())
+        let eig = solve_qep_symmetric(self.mass.as_ref(), pm.c.as_ref(), pm.k.as_ref())
             .map_err(|e| ReducedError::Eigen(e.to_string()))?;
         let eig = biorthogonal_groups(eig, &self.mass, &pm.c);
         let mut base = ContactBase::from_eigen(self, key, (pm.k_h, pm.mu_eff), contact_term, &eig)?;
