@@ -120,6 +120,20 @@ impl StabilityModel for ReducedStability {
         })
     }
 
+    /// Points that share a track get its contact base at their first evaluation, and are
+    /// evaluated together ([`ContactCache::expect`]).
+    fn plan_spectra(&self, points: &[Vec<(String, f64)>]) -> Vec<usize> {
+        let params: Result<Vec<_>, _> = points
+            .iter()
+            .map(|p| point_model(&self.model.nominal, p).map(|m| m.params))
+            .collect();
+        match params {
+            Ok(params) => self.contact.expect(&params),
+            // A bad point fails in its evaluation, with its own message.
+            Err(_) => (0..points.len()).collect(),
+        }
+    }
+
     fn evaluations(&self) -> usize {
         self.count.load(Ordering::Relaxed)
     }

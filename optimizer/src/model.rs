@@ -156,6 +156,13 @@ pub trait StabilityModel: Sync {
         self.evaluate(point, &[])
     }
 
+    /// Announces the points whose spectra ([`StabilityModel::evaluate_spectrum`]) come next, so
+    /// that a model can prepare work they share, and returns the order in which to evaluate them
+    /// (a permutation of the indices). By default nothing is prepared and the order is as given.
+    fn plan_spectra(&self, points: &[Vec<(String, f64)>]) -> Vec<usize> {
+        (0..points.len()).collect()
+    }
+
     /// Number of evaluations so far (every call of [`StabilityModel::evaluate`] or
     /// [`StabilityModel::evaluate_spectrum`]).
     fn evaluations(&self) -> usize;

@@ -135,19 +135,32 @@ pub fn evaluate_all(
         bar.set_style(style);
     }
     bar.set_message(what.to_string());
-    let out = points
+    let order = match detail {
+        Detail::Spectrum => model.plan_spectra(points),
+        Detail::Vectors => (0..points.len()).collect(),
+    };
+    let evaluated: Vec<(usize, Result<Evaluation, ModelEvalError>)> = order
         .par_iter()
-        .map(|p| {
+        .map(|&k| {
+            let p = &points[k];
             let e = match detail {
                 Detail::Vectors => model.evaluate(p, &[]),
                 Detail::Spectrum => model.evaluate_spectrum(p),
             };
             bar.inc(1);
-            e
+            (k, e)
         })
         .collect();
     bar.finish_and_clear();
-    out
+    let mut slots: Vec<Option<Result<Evaluation, ModelEvalError>>> =
+        (0..points.len()).map(|_| None).collect();
+    for (k, e) in evaluated {
+        slots[k] = Some(e);
+    }
+    slots
+        .into_iter()
+        .map(|e| e.unwrap_or_else(|| Err(ModelEvalError::Failed("a point was not evaluated".into()))))
+        .collect()
 }
 
 /// Sweeps `axis` with the other parameters at `base`.

@@ -147,15 +147,20 @@ pub fn find_threshold(
         return Err(invalid("log scan needs positive ends"));
     }
     let start = model.evaluations();
+    let scan = scan_points(from, to, opts.scan_steps, opts.log);
+    // One track: its contact base (where the model has them) comes with the first point.
+    model.plan_spectra(
+        &scan
+            .iter()
+            .map(|&p| with_value(base, param, p))
+            .collect::<Vec<_>>(),
+    );
     let mut prev = sample(model, base, param, from, false)?;
     let unstable_at_from = prev.eval.unstable_count();
     let mut bracket = None;
     // The scan runs in chunks of one point per thread, in order, and stops after the chunk
     // that holds the first sign change.
-    let points: Vec<f64> = scan_points(from, to, opts.scan_steps, opts.log)
-        .into_iter()
-        .skip(1)
-        .collect();
+    let points: Vec<f64> = scan.into_iter().skip(1).collect();
     'scan: for chunk in points.chunks(rayon::current_num_threads().max(1)) {
         let samples: Vec<Sample> = chunk
             .par_iter()

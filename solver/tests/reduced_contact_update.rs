@@ -327,3 +327,40 @@ fn default_model_contact_updates() {
         );
     }
 }
+
+/// A first sighting of a track is solved in full, unless the caller announced that more points
+/// of that track follow: then its base is built at once and every point is an update.
+#[test]
+fn announced_points_of_one_track_start_with_a_base() {
+    let model = common::oscillator();
+    let plain = ContactCache::new();
+    for mu in [0.1, 0.3] {
+        plain
+            .band_eigenvalues(&model, &common::at_mu(mu))
+            .expect("values");
+    }
+    let counts = plain.counts();
+    assert_eq!(
+        (counts.full, counts.bases, counts.updates),
+        (1, 1, 1),
+        "{counts:?}"
+    );
+    let announced = ContactCache::new();
+    let points: Vec<Parameters> = [0.1, 0.3, 0.5].iter().map(|&mu| common::at_mu(mu)).collect();
+    announced.expect(&points);
+    for p in &points {
+        let values = announced.band_eigenvalues(&model, p).expect("values");
+        let dense = model.band_eigenvalues(p).expect("dense");
+        assert!(
+            mismatch(&values, &dense) < 1e-11,
+            "mu {}: {values:?} vs {dense:?}",
+            p.mu
+        );
+    }
+    let counts = announced.counts();
+    assert_eq!(
+        (counts.full, counts.bases, counts.updates),
+        (0, 1, 3),
+        "{counts:?}"
+    );
+}

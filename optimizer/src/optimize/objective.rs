@@ -238,13 +238,31 @@ fn fill_flagged(
         .map(|p| p.scenario)
         .collect();
     flagged.dedup();
+    let steps = |i: usize| {
+        let (mut zp, mut zm) = (z.to_vec(), z.to_vec());
+        zp[i] = (z[i] + h).min(1.0);
+        zm[i] = (z[i] - h).max(0.0);
+        (zp, zm)
+    };
+    let announced: Vec<Vec<(String, f64)>> = flagged
+        .iter()
+        .flat_map(|&s| {
+            (0..z.len()).flat_map(move |i| {
+                let (zp, zm) = steps(i);
+                [
+                    problem.point(s, &problem.from_unit(&zp)),
+                    problem.point(s, &problem.from_unit(&zm)),
+                ]
+            })
+        })
+        .collect();
+    // Each design point recurs once per flagged scenario.
+    model.plan_spectra(&announced);
     for s in flagged {
         let g = (0..z.len())
             .into_par_iter()
             .map(|i| {
-                let (mut zp, mut zm) = (z.to_vec(), z.to_vec());
-                zp[i] = (z[i] + h).min(1.0);
-                zm[i] = (z[i] - h).max(0.0);
+                let (zp, zm) = steps(i);
                 let fp = scenario_worst(model, problem, s, &zp)?;
                 let fm = scenario_worst(model, problem, s, &zm)?;
                 Ok((fp - fm) / (zp[i] - zm[i]))

@@ -1,19 +1,22 @@
 //! Band eigenvalues of many parameter points through contact updates where they pay.
 //!
-//! A point whose track parameters (everything but `mu`, `sliding`, `wheel_load`) were seen before
-//! is an update of the nearest kept base with those track parameters and nearly its wheel load (a
-//! base is frictionless, at one wheel load); when there is none, one is built. A point with
-//! track parameters seen for the first time, or whose update is refused (see [`super`]), is
-//! solved in full for its eigenvalues alone (a sweep of a fastener parameter never repeats a
-//! track, and a base costs about three times the eigenvalues-only solve).
+//! A base is frictionless, at one set of track parameters (everything but `mu`, `sliding`,
+//! `wheel_load`) and one wheel load, and serves the points of that track within [`SAME_LOAD`] of
+//! its contact stiffness. A point such a base serves is its update. When there is none, the
+//! first point that needs it is solved in full for its eigenvalues alone, and the second builds
+//! it (a sweep of a fastener parameter or of the wheel load never repeats a base, and a base
+//! costs two to three times the eigenvalues-only solve). A point whose update is refused (see
+//! [`super`]) is solved in full. A caller that knows its next points announces them
+//! ([`ContactCache::expect`]): a base that two of them share is then built at the first. Threads
+//! that need the base another thread is building wait for it instead of building it twice.
 
 use super::{same_track, ContactBase};
 use crate::model::Parameters;
 use crate::reduced::{ReducedError, ReducedModel};
 use faer::c64;
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Condvar, Mutex};
 
-/// Bases kept, and track parameters remembered.
+/// Bases kept, and points remembered (one per base they would need).
 const KEPT_BASES: usize = 16;
 const KEPT_TRACKS: usize = 64;
 /// Relative change of the contact stiffness within which a base serves a point; beyond, a base
@@ -34,13 +37,67 @@ pub struct CacheCounts {
 struct State {
     bases: Vec<Arc<ContactBase>>,
     tracks: Vec<Parameters>,
+    /// Points whose bases are being built, and points whose bases failed (not tried again).
+    building: Vec<Parameters>,
+    failed: Vec<Parameters>,
     counts: CacheCounts,
+}
+
+impl State {
+    fn base_for(&self, point: &Parameters) -> Option<Arc<ContactBase>> {
+        self.bases
+            .iter()
+            .filter(|b| b.covers(point) && b.load_change(point).abs() <= SAME_LOAD)
+            .min_by(|a, b| a.distance(point).total_cmp(&b.distance(point)))
+            .cloned()
+    }
+
+    fn is_building(&self, point: &Parameters) -> bool {
+        self.building.iter().any(|b| same_base(b, point))
+    }
+
+    fn seen(&self, point: &Parameters) -> bool {
+        self.tracks.iter().any(|t| same_base(t, point))
+    }
+
+    fn remember(&mut self, point: &Parameters) {
+        if !self.seen(point) {
+            if self.tracks.len() == KEPT_TRACKS {
+                self.tracks.remove(0);
+            }
+            self.tracks.push(point.clone());
+        }
+    }
+}
+
+/// Whether one base would serve both points: the same track and nearly the same wheel load.
+fn same_base(a: &Parameters, b: &Parameters) -> bool {
+    let load = crate::contact::contact_stiffness(a) / crate::contact::contact_stiffness(b) - 1.0;
+    same_track(a, b) && load.abs() <= SAME_LOAD
 }
 
 /// Shared by the threads that evaluate points of one reduced model.
 #[derive(Default)]
 pub struct ContactCache {
     state: Mutex<State>,
+    built: Condvar,
+}
+
+/// Takes a point off the building list when its build ends, however it ends.
+struct Building<'a> {
+    cache: &'a ContactCache,
+    point: Parameters,
+}
+
+impl Drop for Building<'_> {
+    fn drop(&mut self) {
+        let mut st = self.cache.lock();
+        if let Some(k) = st.building.iter().position(|b| *b == self.point) {
+            st.building.remove(k);
+        }
+        drop(st);
+        self.cache.built.notify_all();
+    }
 }
 
 impl ContactCache {
@@ -58,6 +115,68 @@ impl ContactCache {
         self.state.lock().unwrap_or_else(|e| e.into_inner())
     }
 
+    /// Announces points about to be evaluated: a base that two of them would share (the same
+    /// track at nearly the same wheel load) is built at the first of them. Returns the order in
+    /// which to evaluate them: the points of one base together, in order of first appearance, so
+    /// that threads that take contiguous shares of the list build different bases.
+    pub fn expect(&self, points: &[Parameters]) -> Vec<usize> {
+        let mut st = self.lock();
+        let mut track_of = Vec::with_capacity(points.len());
+        for (k, p) in points.iter().enumerate() {
+            let first = points[..k].iter().position(|q| same_base(p, q));
+            if first.is_some() {
+                st.remember(p);
+            }
+            track_of.push(first.unwrap_or(k));
+        }
+        let mut order: Vec<usize> = (0..points.len()).collect();
+        order.sort_by_key(|&k| (track_of[k], k));
+        order
+    }
+
+    /// The base that serves `point`: a kept one, one another thread is building (waited for),
+    /// or a new one when the track was seen before; `None` for a first sighting or when the
+    /// build fails.
+    fn base(&self, model: &ReducedModel, point: &Parameters) -> Option<Arc<ContactBase>> {
+        let mut st = self.lock();
+        loop {
+            if let Some(base) = st.base_for(point) {
+                return Some(base);
+            }
+            if !st.is_building(point) {
+                break;
+            }
+            st = self.built.wait(st).unwrap_or_else(|e| e.into_inner());
+        }
+        let seen = st.seen(point);
+        st.remember(point);
+        if !seen || st.failed.iter().any(|f| same_base(f, point)) {
+            return None;
+        }
+        st.building.push(point.clone());
+        drop(st);
+        let _building = Building {
+            cache: self,
+            point: point.clone(),
+        };
+        let Ok(new) = model.contact_base(point) else {
+            let mut st = self.lock();
+            if st.failed.len() == KEPT_TRACKS {
+                st.failed.remove(0);
+            }
+            st.failed.push(point.clone());
+            return None;
+        };
+        let new = Arc::new(new);
+        let mut st = self.lock();
+        st.counts.bases += 1;
+        if st.bases.len() == KEPT_BASES {
+            st.bases.remove(0);
+        }
+        st.bases.push(new.clone());
+        Some(new)
+    }
+
     /// The eigenvalues with Im λ > 0 in the model's band at `point`, by increasing frequency (as
     /// [`ReducedModel::band_eigenvalues`]).
     pub fn band_eigenvalues(
@@ -65,38 +184,7 @@ impl ContactCache {
         model: &ReducedModel,
         point: &Parameters,
     ) -> Result<Vec<c64>, ReducedError> {
-        let (base, seen) = {
-            let mut st = self.lock();
-            let base = st
-                .bases
-                .iter()
-                .filter(|b| b.covers(point) && b.load_change(point).abs() <= SAME_LOAD)
-                .min_by(|a, b| a.distance(point).total_cmp(&b.distance(point)))
-                .cloned();
-            let seen = st.tracks.iter().any(|t| same_track(t, point));
-            if !seen {
-                if st.tracks.len() == KEPT_TRACKS {
-                    st.tracks.remove(0);
-                }
-                st.tracks.push(point.clone());
-            }
-            (base, seen)
-        };
-        let base = match base {
-            Some(b) => Some(b),
-            None if seen => model.contact_base(point).ok().map(|new| {
-                let new = Arc::new(new);
-                let mut st = self.lock();
-                st.counts.bases += 1;
-                if st.bases.len() == KEPT_BASES {
-                    st.bases.remove(0);
-                }
-                st.bases.push(new.clone());
-                new
-            }),
-            None => None,
-        };
-        if let Some(base) = &base {
+        if let Some(base) = self.base(model, point) {
             match base.band_eigenvalues(model, point) {
                 Ok(values) => {
                     self.lock().counts.updates += 1;
