@@ -71,7 +71,7 @@ impl Pencil<'_> {
 
 /// The product of a real matrix with complex columns, as one real matrix product with the real
 /// and imaginary parts side by side.
-fn times_many(a: MatRef<'_, f64>, z: MatRef<'_, c64>) -> Mat<c64> {
+pub(crate) fn times_many(a: MatRef<'_, f64>, z: MatRef<'_, c64>) -> Mat<c64> {
     let (n, k) = (z.nrows(), z.ncols());
     let parts = Mat::from_fn(
         n,

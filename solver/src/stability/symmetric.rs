@@ -11,6 +11,7 @@
 //! $y_p^H((\lambda_p + \lambda_q)M + C)x_q = \delta_{pq}$, which exact eigenvectors of distinct
 //! eigenvalues satisfy, and which scales each y as [`super::QepEigen`] states.
 
+use super::refine::times_many;
 use super::QepEigen;
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{c64, Col, Mat, MatRef};
@@ -60,7 +61,7 @@ fn biorthogonal_conjugates(
 ) {
     let n = m.nrows();
     let x = Mat::<c64>::from_fn(n, group.len(), |r, j| eig[group[j]].x[r]);
-    let (mx, cx) = (real_times(m, x.as_ref()), real_times(c, x.as_ref()));
+    let (mx, cx) = (times_many(m, x.as_ref()), times_many(c, x.as_ref()));
     let gram = Mat::<c64>::from_fn(group.len(), group.len(), |p, q| {
         let sum = eig[group[p]].lambda + eig[group[q]].lambda;
         (0..n).map(|r| x[(r, p)] * (mx[(r, q)] * sum + cx[(r, q)])).sum()
@@ -82,28 +83,4 @@ fn biorthogonal_conjugates(
         let scale = l.norm_sqr() * nm + l.norm() * nc + nk;
         e.condition = scale * e.x.norm_l2() * e.y.norm_l2() / l.norm().max(f64::MIN_POSITIVE);
     }
-}
-
-/// A X for a real matrix A and complex X.
-fn real_times(a: MatRef<'_, f64>, x: MatRef<'_, c64>) -> Mat<c64> {
-    let split = Mat::<f64>::from_fn(x.nrows(), 2 * x.ncols(), |r, j| {
-        let v = x[(r, j / 2)];
-        if j % 2 == 0 {
-            v.re
-        } else {
-            v.im
-        }
-    });
-    let mut out = Mat::<f64>::zeros(a.nrows(), split.ncols());
-    faer::linalg::matmul::matmul(
-        out.as_mut(),
-        faer::Accum::Replace,
-        a,
-        split.as_ref(),
-        1.0,
-        faer::Par::Seq,
-    );
-    Mat::from_fn(a.nrows(), x.ncols(), |r, j| {
-        c64::new(out[(r, 2 * j)], out[(r, 2 * j + 1)])
-    })
 }
