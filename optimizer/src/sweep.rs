@@ -139,7 +139,7 @@ pub fn evaluate_all(
         Detail::Spectrum => model.plan_spectra(points),
         Detail::Vectors => (0..points.len()).collect(),
     };
-    let evaluated: Vec<(usize, Result<Evaluation, ModelEvalError>)> = order
+    let mut evaluated: Vec<(usize, Result<Evaluation, ModelEvalError>)> = order
         .par_iter()
         .map(|&k| {
             let p = &points[k];
@@ -152,15 +152,9 @@ pub fn evaluate_all(
         })
         .collect();
     bar.finish_and_clear();
-    let mut slots: Vec<Option<Result<Evaluation, ModelEvalError>>> =
-        (0..points.len()).map(|_| None).collect();
-    for (k, e) in evaluated {
-        slots[k] = Some(e);
-    }
-    slots
-        .into_iter()
-        .map(|e| e.unwrap_or_else(|| Err(ModelEvalError::Failed("a point was not evaluated".into()))))
-        .collect()
+    // The order is a permutation: back to the points' order.
+    evaluated.sort_by_key(|(k, _)| *k);
+    evaluated.into_iter().map(|(_, e)| e).collect()
 }
 
 /// Sweeps `axis` with the other parameters at `base`.

@@ -18,7 +18,7 @@ use std::sync::{Arc, Condvar, Mutex};
 
 /// Bases kept, and points remembered (one per base they would need).
 const KEPT_BASES: usize = 16;
-const KEPT_TRACKS: usize = 64;
+const KEPT_POINTS: usize = 64;
 /// Relative change of the contact stiffness within which a base serves a point; beyond, a base
 /// at the point's wheel load is built (a change of k_H moves every mode that feels the contact).
 const SAME_LOAD: f64 = 0.01;
@@ -36,7 +36,7 @@ pub struct CacheCounts {
 #[derive(Default)]
 struct State {
     bases: Vec<Arc<ContactBase>>,
-    tracks: Vec<Parameters>,
+    seen_points: Vec<Parameters>,
     /// Points whose bases are being built, and points whose bases failed (not tried again).
     building: Vec<Parameters>,
     failed: Vec<Parameters>,
@@ -57,15 +57,15 @@ impl State {
     }
 
     fn seen(&self, point: &Parameters) -> bool {
-        self.tracks.iter().any(|t| same_base(t, point))
+        self.seen_points.iter().any(|t| same_base(t, point))
     }
 
     fn remember(&mut self, point: &Parameters) {
         if !self.seen(point) {
-            if self.tracks.len() == KEPT_TRACKS {
-                self.tracks.remove(0);
+            if self.seen_points.len() == KEPT_POINTS {
+                self.seen_points.remove(0);
             }
-            self.tracks.push(point.clone());
+            self.seen_points.push(point.clone());
         }
     }
 }
@@ -161,7 +161,7 @@ impl ContactCache {
         };
         let Ok(new) = model.contact_base(point) else {
             let mut st = self.lock();
-            if st.failed.len() == KEPT_TRACKS {
+            if st.failed.len() == KEPT_POINTS {
                 st.failed.remove(0);
             }
             st.failed.push(point.clone());
