@@ -98,18 +98,30 @@ impl PoleSums {
             f[2 * rows + r] = ddiff.re;
             f[3 * rows + r] = ddiff.im;
         };
+        // The bulk, in plain f64 arithmetic over split columns so that it vectorizes.
+        let (sr, si): (Vec<f64>, Vec<f64>) = points.iter().map(|s| (s.re, s.im)).unzip();
         for (k, &(i, j)) in self.pairs.iter().enumerate() {
-            let e = &mut self.e.col_as_slice_mut(k)[..4 * rows];
-            let f = &mut self.f.col_as_slice_mut(k)[..4 * rows];
-            let (li, lj) = (lambda[i], j.map(|j| lambda[j]));
-            for (r, &s) in points.iter().enumerate() {
-                put(
-                    e,
-                    f,
-                    r,
-                    reciprocal(s - li),
-                    lj.map_or(zero, |l| reciprocal(s - l)),
-                );
+            let (a, b) = (lambda[i], lambda[j.unwrap_or(i)]);
+            let weight = if j.is_some() { 1.0 } else { 0.0 };
+            let [e0, e1, e2, e3] = quarters(&mut self.e.col_as_slice_mut(k)[..4 * rows]);
+            let [f0, f1, f2, f3] = quarters(&mut self.f.col_as_slice_mut(k)[..4 * rows]);
+            for r in 0..rows {
+                let (xr, xi) = (sr[r] - a.re, si[r] - a.im);
+                let scale = (xr * xr + xi * xi).recip();
+                let (dr, di) = (xr * scale, -xi * scale);
+                let (yr, yi) = (sr[r] - b.re, si[r] - b.im);
+                let scale = weight / (yr * yr + yi * yi);
+                let (pr, pi) = (yr * scale, -yi * scale);
+                let (qr, qi) = (dr * dr - di * di, 2.0 * dr * di);
+                let (tr, ti) = (pr * pr - pi * pi, 2.0 * pr * pi);
+                e0[r] = dr + pr;
+                e1[r] = di + pi;
+                e2[r] = -(qr + tr);
+                e3[r] = -(qi + ti);
+                f0[r] = dr - pr;
+                f1[r] = di - pi;
+                f2[r] = -(qr - tr);
+                f3[r] = -(qi - ti);
             }
         }
         for (r, &s) in points.iter().enumerate() {
@@ -158,6 +170,15 @@ impl PoleSums {
             g1: combine(2 * rows),
         }
     }
+}
+
+/// The four equal quarters of `v`.
+fn quarters(v: &mut [f64]) -> [&mut [f64]; 4] {
+    let q = v.len() / 4;
+    let (first, rest) = v.split_at_mut(q);
+    let (second, rest) = rest.split_at_mut(q);
+    let (third, fourth) = rest.split_at_mut(q);
+    [first, second, third, fourth]
 }
 
 /// 1/z without the overflow guards of the library's division: |z| lies between the distance of
