@@ -125,8 +125,19 @@ fn short_track_updates_reproduce_the_dense_band_eigenvalues() {
     );
     tracks.push(stiff);
     println!(
-        "{:>5} {:>5} {:>5} {:>6} {:>8} {:>8} {:>7} {:>9} {:>9} {:>9}",
-        "track", "mu", "load", "modes", "active", "largest", "sweeps", "update ms", "dense ms", "mismatch"
+        "{:>5} {:>5} {:>5} {:>6} {:>8} {:>8} {:>7} {:>7} {:>7} {:>9} {:>9} {:>9}",
+        "track",
+        "mu",
+        "load",
+        "modes",
+        "active",
+        "largest",
+        "sweeps",
+        "local",
+        "full",
+        "update ms",
+        "dense ms",
+        "mismatch"
     );
     for (t, track) in tracks.iter().enumerate() {
         let mut frictionless = track.clone();
@@ -156,13 +167,22 @@ fn short_track_updates_reproduce_the_dense_band_eigenvalues() {
             assert_eq!(values.len(), dense.len(), "track {t} mu {mu}: mode count");
             let err = mismatch(&values, &dense);
             println!(
-                "{t:>5} {mu:>5.2} {load:>5.2} {:>6} {:>8} {:>8} {:>7} {:>9.1} {:>9.1} {err:>9.1e}",
+                "{t:>5} {mu:>5.2} {load:>5.2} {:>6} {:>8} {:>8} {:>7} {:>7} {:>7} {:>9.1} {:>9.1} {err:>9.1e}",
                 values.len(),
                 stats.active,
                 stats.largest_cluster,
                 stats.sweeps,
+                stats.local_rows,
+                stats.full_rows,
                 1e3 * t_update,
                 1e3 * t_dense
+            );
+            // The base's local expansions serve most evaluations of the secular function.
+            assert!(
+                stats.local_rows >= stats.full_rows,
+                "track {t} mu {mu} load ×{load}: {} evaluations by expansion, {} by full sums",
+                stats.local_rows,
+                stats.full_rows
             );
             let budget = zeta_budget(&values, &dense);
             assert!(

@@ -25,6 +25,7 @@
 
 mod cache;
 mod checks;
+mod local;
 mod resolvent;
 mod roots;
 
@@ -35,6 +36,8 @@ use crate::model::{Parameters, SPECS};
 use crate::stability::{solve_qep_symmetric, QepEigen};
 use crate::system::CONTACT_STIFFNESS;
 use faer::{c64, Mat};
+use local::{LocalExpansions, LocalSums};
+use std::sync::OnceLock;
 
 /// Parameters a contact update may change; every other one is the base's.
 pub const CONTACT_PARAMETERS: &[&str] = &["mu", "sliding", "wheel_load"];
@@ -59,6 +62,10 @@ pub struct UpdateStats {
     pub largest_cluster: usize,
     /// Sweeps of the fixed-point iteration.
     pub sweeps: usize,
+    /// Evaluations of the secular function (over all sweeps) served by the local expansions,
+    /// and by the sums over all poles.
+    pub local_rows: usize,
+    pub full_rows: usize,
 }
 
 /// One eigen-decomposition of the reduced model at a base point, reduced to what contact updates
@@ -95,6 +102,9 @@ pub struct ContactBase {
     flex_damped: Mat<f64>,
     sum_inv: c64,
     scale_inv: f64,
+    /// Local expansions of the secular function about the poles, once built
+    /// ([`ContactBase::expand`]).
+    local: OnceLock<LocalExpansions>,
 }
 
 impl ReducedModel {
@@ -116,6 +126,7 @@ impl ReducedModel {
         let mut base = ContactBase::from_eigen(self, key, (pm.k_h, pm.mu_eff), contact_term, &eig)?;
         base.flexibilities(self, &pm.k, &pm.c)?;
         base.check_moments(self)?;
+        base.expand();
         Ok(base)
     }
 
@@ -211,7 +222,25 @@ impl ContactBase {
             flex_damped: Mat::zeros(0, 0),
             sum_inv,
             scale_inv,
+            local: OnceLock::new(),
         })
+    }
+
+    /// Builds the local expansions of the secular function about the poles (once; see
+    /// [`local`]): the cost of a few updates (0.2–0.3 s on the default model, 2–3 % of its
+    /// base), after which an update evaluates the secular function at most roots from a few
+    /// dozen terms instead of a sum over all poles. [`ReducedModel::contact_base`] builds them.
+    pub fn expand(&self) {
+        self.local
+            .get_or_init(|| LocalExpansions::new(&self.lambda, &self.partner, &self.a, &self.yg, &self.yh));
+    }
+
+    /// This base without its local expansions (its updates take the sums over all poles), for
+    /// comparisons.
+    pub fn without_expansions(&self) -> ContactBase {
+        let mut plain = self.clone();
+        plain.local.take();
+        plain
     }
 
     /// Whether `point` differs from the base in the contact parameters alone.
@@ -258,7 +287,8 @@ impl ContactBase {
         let b = Mat::from_fn(self.poles(), nc, |i, c| {
             self.yg[(i, c)] * dk - self.yh[(i, c)] * df
         });
-        let (values, stats) = roots::solve(&self.lambda, &self.partner, &self.a, &b)?;
+        let local = self.local.get().map(|e| LocalSums::new(e, &self.a, &b, dk, df));
+        let (values, stats) = roots::solve(&self.lambda, &self.partner, &self.a, &b, local.as_ref())?;
         self.check_traces(&values, dk, df)?;
         Ok((values, stats))
     }

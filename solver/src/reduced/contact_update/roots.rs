@@ -16,6 +16,7 @@
 //! real matrix products over the conjugate pairs of poles ([`super::resolvent`]). A group whose
 //! mirror image is another group is solved once and its roots conjugated.
 
+use super::local::LocalSums;
 use super::resolvent::{PoleSums, Sums};
 use super::UpdateStats;
 use crate::reduced::ReducedError;
@@ -51,12 +52,14 @@ struct Group {
     change: f64,
 }
 
-/// All roots (one per pole, in no particular order) and what the solve did.
+/// All roots (one per pole, in no particular order) and what the solve did. `local`: the base's
+/// expansions combined for this change, which serve the points near their poles.
 pub fn solve(
     lambda: &[c64],
     partner: &[usize],
     a: &Mat<c64>,
     b: &Mat<c64>,
+    local: Option<&LocalSums<'_>>,
 ) -> Result<(Vec<c64>, UpdateStats), ReducedError> {
     let np = lambda.len();
     let nc = a.ncols();
@@ -98,16 +101,16 @@ pub fn solve(
         if rows.is_empty() {
             break;
         }
-        let points: Vec<c64> = rows.iter().map(|&(_, s)| s).collect();
-        let Sums { g0, g1 } = sums.evaluate(lambda, &points, |r| &solved[rows[r].0].poles);
+        let width = nc * nc;
+        let (g0, g1) = secular_sums(lambda, &rows, &solved, &mut sums, local, &mut stats, width);
         let mut r = 0;
         for g in solved.iter_mut().filter(|g| !g.done) {
             let rows_of = g.poles.len() + usize::from(uses_centre(g.poles.len()));
             let at: Vec<Expansion> = (r..r + rows_of)
                 .map(|row| Expansion {
                     s: rows[row].1,
-                    g0: g0.as_ref().row(row),
-                    g1: g1.as_ref().row(row),
+                    g0: &g0[row * width..(row + 1) * width],
+                    g1: &g1[row * width..(row + 1) * width],
                 })
                 .collect();
             r += rows_of;
@@ -116,7 +119,7 @@ pub fn solve(
                 .roots
                 .iter()
                 .zip(&new)
-                .map(|(s, t)| (s - t).norm() / s.norm().max(1.0))
+                .map(|(s, t)| abs(s - t) / abs(*s).max(1.0))
                 .fold(0.0, f64::max);
             g.roots = new;
             g.done = change <= TOL || (change <= STAGNATION_TOL && change > 0.5 * g.change);
@@ -141,12 +144,52 @@ pub fn solve(
     Ok((values, stats))
 }
 
+/// $G_R$, $G_R'$ (rows of c² entries, row-major) at each row's point, leaving out the row's group:
+/// from the local expansions where they serve, from the sums over all pairs for the rest.
+fn secular_sums(
+    lambda: &[c64],
+    rows: &[(usize, c64)],
+    solved: &[Group],
+    sums: &mut PoleSums,
+    local: Option<&LocalSums<'_>>,
+    stats: &mut UpdateStats,
+    width: usize,
+) -> (Vec<c64>, Vec<c64>) {
+    let zero = c64::new(0.0, 0.0);
+    let (mut g0, mut g1) = (vec![zero; rows.len() * width], vec![zero; rows.len() * width]);
+    let mut rest: Vec<usize> = Vec::new();
+    for (r, &(gi, s)) in rows.iter().enumerate() {
+        let span = r * width..(r + 1) * width;
+        let served = local.is_some_and(|l| {
+            let (to0, to1) = (&mut g0[span.clone()], &mut g1[span.clone()]);
+            l.evaluate(lambda, s, &solved[gi].poles, to0, to1)
+        });
+        if !served {
+            rest.push(r);
+        }
+    }
+    stats.local_rows += rows.len() - rest.len();
+    stats.full_rows += rest.len();
+    if !rest.is_empty() {
+        let points: Vec<c64> = rest.iter().map(|&r| rows[r].1).collect();
+        let Sums { g0: h0, g1: h1 } = sums.evaluate(lambda, &points, |q| &solved[rows[rest[q]].0].poles);
+        for (q, &r) in rest.iter().enumerate() {
+            for pq in 0..width {
+                g0[r * width + pq] = h0[(q, pq)];
+                g1[r * width + pq] = h1[(q, pq)];
+            }
+        }
+    }
+    (g0, g1)
+}
+
 /// Group index of each active pole (by position in `active`), by union of coupled pairs.
 fn groups(lambda: &[c64], active: &[usize], reach: &[f64], dot: &dyn Fn(usize, usize) -> c64) -> Vec<usize> {
     let n = active.len();
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&p, &q| lambda[active[p]].im.total_cmp(&lambda[active[q]].im));
     let wmax = active.iter().map(|&i| reach[i]).fold(0.0, f64::max);
+    let root_reach: Vec<f64> = reach.iter().map(|w| w.sqrt() / COUPLING).collect();
     let mut parent: Vec<usize> = (0..n).collect();
     fn find(parent: &mut [usize], mut x: usize) -> usize {
         while parent[x] != x {
@@ -167,12 +210,12 @@ fn groups(lambda: &[c64], active: &[usize], reach: &[f64], dot: &dyn Fn(usize, u
                 break;
             }
             // The same bound with the pair's own reaches: most pairs end here, without products.
-            if (reach[i] * reach[j]).sqrt() / COUPLING + reach[i] + reach[j] < gap {
+            if root_reach[i] * root_reach[j] * COUPLING + reach[i] + reach[j] < gap {
                 continue;
             }
-            let d0 = (lambda[i] - lambda[j]).norm();
-            let d1 = (shifted_i - lambda[j] + dot(j, j)).norm();
-            if (dot(i, j).norm() * dot(j, i).norm()).sqrt() >= COUPLING * d0.min(d1) {
+            let d0 = (lambda[i] - lambda[j]).norm_sqr();
+            let d1 = (shifted_i - lambda[j] + dot(j, j)).norm_sqr();
+            if (dot(i, j).norm_sqr() * dot(j, i).norm_sqr()).sqrt() >= COUPLING * COUPLING * d0.min(d1) {
                 let (ri, rj) = (find(&mut parent, p), find(&mut parent, q));
                 parent[ri] = rj;
             }
@@ -237,8 +280,8 @@ fn split_mirrors(
 /// $G_R$ and $G_R'$ (rows of c² entries) at one point s.
 struct Expansion<'a> {
     s: c64,
-    g0: faer::RowRef<'a, c64>,
-    g1: faer::RowRef<'a, c64>,
+    g0: &'a [c64],
+    g1: &'a [c64],
 }
 
 /// New roots of group `g` from $G_R$, $G_R'$ at each current root (and, for a group of two to
@@ -373,6 +416,9 @@ fn aberth(g: &Group, at: &[Expansion<'_>], lambda: &[c64], a: &Mat<c64>, b: &Mat
 /// Eigenvalues of a small complex matrix.
 fn eigenvalues(m: MatRef<'_, c64>) -> Result<Vec<c64>, ReducedError> {
     let n = m.nrows();
+    if n == 1 {
+        return Ok(vec![m[(0, 0)]]);
+    }
     let mut s = faer::diag::Diag::<c64>::zeros(n);
     let no = ComputeEigenvectors::No;
     let params = Default::default();
@@ -399,9 +445,9 @@ pub fn solve_small(a: MatRef<'_, c64>, rhs: MatRef<'_, c64>) -> Result<Mat<c64>,
     let mut x = rhs.to_owned();
     for col in 0..n {
         let piv = (col..n)
-            .max_by(|&p, &q| m[(p, col)].norm().total_cmp(&m[(q, col)].norm()))
+            .max_by(|&p, &q| m[(p, col)].norm_sqr().total_cmp(&m[(q, col)].norm_sqr()))
             .unwrap_or(col);
-        let pivot = m[(piv, col)].norm();
+        let pivot = m[(piv, col)].norm_sqr();
         if pivot.is_nan() || pivot == 0.0 {
             return Err(ReducedError::Eigen(
                 "contact update: singular coupling matrix".into(),
@@ -420,7 +466,7 @@ pub fn solve_small(a: MatRef<'_, c64>, rhs: MatRef<'_, c64>) -> Result<Mat<c64>,
         let inv = m[(col, col)].inv();
         for row in col + 1..n {
             let f = m[(row, col)] * inv;
-            if f.norm() == 0.0 {
+            if f.re == 0.0 && f.im == 0.0 {
                 continue;
             }
             for j in col..n {
@@ -458,6 +504,11 @@ fn product(a: MatRef<'_, c64>, b: MatRef<'_, c64>) -> Mat<c64> {
     let mut out = Mat::<c64>::zeros(a.nrows(), b.ncols());
     faer::linalg::matmul::matmul(out.as_mut(), Accum::Replace, a, b, c64::new(1.0, 0.0), Par::Seq);
     out
+}
+
+/// |z| without the overflow guards of `hypot` (the values here are far from the range's limits).
+fn abs(z: c64) -> f64 {
+    z.norm_sqr().sqrt()
 }
 
 /// Inverse of a small square matrix.
