@@ -24,9 +24,9 @@ use faer::linalg::matmul::matmul;
 use faer::{c64, Accum, Mat, Par};
 
 /// Poles besides the anchor whose terms are summed directly.
-const NEAR: usize = 32;
+const NEAR: usize = 16;
 /// Terms of each expansion.
-const ORDER: usize = 12;
+const ORDER: usize = 16;
 /// Largest remainder accepted, relative to $S_j$.
 const TAIL: f64 = 1e-14;
 /// Anchors expanded per block of the matrix products (bounds the working memory).

@@ -324,6 +324,9 @@ fn group_roots(
         Ok(eigenvalues(m.as_ref())?.into_iter().map(|mu| e.s - mu).collect())
     };
     if k == 1 {
+        if let Some(root) = newton_single(&at[0], g.poles[0], lambda, a, b) {
+            return root.map(|s| vec![s]);
+        }
         return Ok(vec![pencil(&at[0])?[0]]);
     }
     if k > PENCIL_MAX {
@@ -362,6 +365,99 @@ fn group_roots(
                 .unwrap_or(t))
         })
         .collect()
+}
+
+/// Contacts up to which [`newton_single`] works in fixed-size arrays.
+const STACK_CONTACTS: usize = 8;
+
+/// The Newton step of a group of one pole i, $\sigma = s - (s - T(s))/(1 - T'(s))$ (the pencil
+/// of [`group_roots`] for k = 1), without allocating: most groups are single poles. `None` when
+/// there are more contacts than [`STACK_CONTACTS`].
+fn newton_single(
+    e: &Expansion<'_>,
+    i: usize,
+    lambda: &[c64],
+    a: &Mat<c64>,
+    b: &Mat<c64>,
+) -> Option<Result<c64, ReducedError>> {
+    let nc = a.ncols();
+    if nc > STACK_CONTACTS {
+        return None;
+    }
+    let zero = c64::new(0.0, 0.0);
+    let mut lu = [zero; STACK_CONTACTS * STACK_CONTACTS];
+    for p in 0..nc {
+        for q in 0..nc {
+            lu[p * nc + q] = e.g0[p * nc + q] + if p == q { c64::new(1.0, 0.0) } else { zero };
+        }
+    }
+    let mut pivots = [0usize; STACK_CONTACTS];
+    for col in 0..nc {
+        let piv = (col..nc)
+            .max_by(|&p, &q| {
+                lu[p * nc + col]
+                    .norm_sqr()
+                    .total_cmp(&lu[q * nc + col].norm_sqr())
+            })
+            .unwrap_or(col);
+        let pivot = lu[piv * nc + col].norm_sqr();
+        if pivot.is_nan() || pivot == 0.0 {
+            return Some(Err(ReducedError::Eigen(
+                "contact update: singular coupling matrix".into(),
+            )));
+        }
+        pivots[col] = piv;
+        for j in 0..nc {
+            lu.swap(col * nc + j, piv * nc + j);
+        }
+        let inv = lu[col * nc + col].inv();
+        for row in col + 1..nc {
+            let f = lu[row * nc + col] * inv;
+            lu[row * nc + col] = f;
+            for j in col + 1..nc {
+                let v = lu[col * nc + j];
+                lu[row * nc + j] -= f * v;
+            }
+        }
+    }
+    let solve = |x: &mut [c64; STACK_CONTACTS]| {
+        // The row exchanges of the factorization moved the multipliers with them: all first.
+        for (col, &piv) in pivots.iter().enumerate().take(nc) {
+            x.swap(col, piv);
+        }
+        for col in 0..nc {
+            for row in col + 1..nc {
+                let v = x[col];
+                x[row] -= lu[row * nc + col] * v;
+            }
+        }
+        for col in (0..nc).rev() {
+            let mut v = x[col];
+            for j in col + 1..nc {
+                v -= lu[col * nc + j] * x[j];
+            }
+            x[col] = v / lu[col * nc + col];
+        }
+    };
+    // z = (I + G)⁻¹a_i, y = (I + G)⁻¹G'z; T = λ_i − bᵀz, T' = bᵀy.
+    let mut z = [zero; STACK_CONTACTS];
+    (0..nc).for_each(|c| z[c] = a[(i, c)]);
+    solve(&mut z);
+    let mut y = [zero; STACK_CONTACTS];
+    for (p, yp) in y.iter_mut().enumerate().take(nc) {
+        *yp = (0..nc).map(|q| e.g1[p * nc + q] * z[q]).sum();
+    }
+    solve(&mut y);
+    let shifted = e.s - lambda[i] + (0..nc).map(|c| b[(i, c)] * z[c]).sum::<c64>();
+    let slope = c64::new(1.0, 0.0) - (0..nc).map(|c| b[(i, c)] * y[c]).sum::<c64>();
+    let root = e.s - shifted / slope;
+    Some(if root.re.is_finite() && root.im.is_finite() {
+        Ok(root)
+    } else {
+        Err(ReducedError::Eigen(
+            "contact update: non-finite coupling solve".into(),
+        ))
+    })
 }
 
 /// One Ehrlich–Aberth step for every root of a large group on
