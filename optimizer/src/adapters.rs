@@ -72,10 +72,13 @@ impl StabilityModel for ReducedStability {
         self.count.fetch_add(1, Ordering::Relaxed);
         let m = point_model(&self.model.nominal, point)?;
         let names: Vec<&str> = wrt.iter().map(String::as_str).collect();
-        let modes = self
-            .model
-            .evaluate_detailed(&m.params, &names)
-            .map_err(reduced_error)?;
+        // Modes without sensitivities (sweeps) may be contact updates of a kept base.
+        let modes = if names.is_empty() {
+            self.contact.band_modes(&self.model, &m.params)
+        } else {
+            self.model.evaluate_detailed(&m.params, &names)
+        }
+        .map_err(reduced_error)?;
         let modes = modes
             .into_iter()
             .map(|d| {
@@ -121,8 +124,9 @@ impl StabilityModel for ReducedStability {
     }
 
     /// Points that share a track get its contact base at their first evaluation, and are
-    /// evaluated together ([`ContactCache::expect`]).
-    fn plan_spectra(&self, points: &[Vec<(String, f64)>]) -> Vec<usize> {
+    /// evaluated together ([`ContactCache::expect`]); for spectra and for modes without
+    /// sensitivities alike.
+    fn plan_points(&self, points: &[Vec<(String, f64)>]) -> Vec<usize> {
         let params: Result<Vec<_>, _> = points
             .iter()
             .map(|p| point_model(&self.model.nominal, p).map(|m| m.params))

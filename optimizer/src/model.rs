@@ -156,10 +156,11 @@ pub trait StabilityModel: Sync {
         self.evaluate(point, &[])
     }
 
-    /// Announces the points whose spectra ([`StabilityModel::evaluate_spectrum`]) come next, so
-    /// that a model can prepare work they share, and returns the order in which to evaluate them
-    /// (a permutation of the indices). By default nothing is prepared and the order is as given.
-    fn plan_spectra(&self, points: &[Vec<(String, f64)>]) -> Vec<usize> {
+    /// Announces the points whose spectra ([`StabilityModel::evaluate_spectrum`]) or modes without
+    /// sensitivities come next, so that a model can prepare work they share, and returns the
+    /// order in which to evaluate them (a permutation of the indices). By default nothing is
+    /// prepared and the order is as given.
+    fn plan_points(&self, points: &[Vec<(String, f64)>]) -> Vec<usize> {
         (0..points.len()).collect()
     }
 

@@ -135,10 +135,7 @@ pub fn evaluate_all(
         bar.set_style(style);
     }
     bar.set_message(what.to_string());
-    let order = match detail {
-        Detail::Spectrum => model.plan_spectra(points),
-        Detail::Vectors => (0..points.len()).collect(),
-    };
+    let order = model.plan_points(points);
     let mut evaluated: Vec<(usize, Result<Evaluation, ModelEvalError>)> = order
         .par_iter()
         .map(|&k| {

@@ -149,7 +149,7 @@ pub fn find_threshold(
     let start = model.evaluations();
     let scan = scan_points(from, to, opts.scan_steps, opts.log);
     // One track: its contact base (where the model has them) comes with the first point.
-    model.plan_spectra(
+    model.plan_points(
         &scan
             .iter()
             .map(|&p| with_value(base, param, p))

@@ -3,7 +3,8 @@
 //! 0.5 % up from it, `REPEATS` times (default 2): the first round with the sums over all poles,
 //! the later ones with the local expansions, compared with the first. Prints the base's time and
 //! a table of the updates (ms, poles that move, groups, sweeps, evaluations of the secular
-//! function by expansion and by full sums, the largest relative change of an eigenvalue).
+//! function by expansion and by full sums, the largest relative change of an eigenvalue), then
+//! the time of the band's modes with their vectors at μ = 0.3, from the update and dense.
 //! Run: `cargo run --release -p wheelrail-solver --example contact_update_timing -- FILE.wrm [REPEATS]`
 //! (`FILE.wrm` from `wheelrail reduce`).
 
@@ -108,6 +109,32 @@ fn main() {
                 Err(e) => println!("{:>6} {load:>6} refused: {e}", point.mu),
             }
         }
+    }
+    time_modes(&model, &base, &points[1]);
+}
+
+/// The band's modes with their vectors at `point`: from the update and from the dense solve.
+fn time_modes(
+    model: &ReducedModel,
+    base: &wheelrail_solver::reduced::contact_update::ContactBase,
+    point: &Parameters,
+) {
+    let clock = Instant::now();
+    let modes = base.band_modes(model, point);
+    let t_update = clock.elapsed().as_secs_f64();
+    let clock = Instant::now();
+    let dense = model.evaluate_detailed(point, &[]);
+    let t_dense = clock.elapsed().as_secs_f64();
+    match (modes, dense) {
+        (Ok(m), Ok(d)) => println!(
+            "band modes with vectors at mu {}: update {:.2} s ({} modes), dense {:.2} s ({} modes)",
+            point.mu,
+            t_update,
+            m.len(),
+            t_dense,
+            d.len()
+        ),
+        (m, d) => println!("band modes: update {:?}, dense {:?}", m.err(), d.err()),
     }
 }
 

@@ -12,8 +12,9 @@ use std::time::Instant;
 use wheelrail_solver::analysis::reduce::{reduced_model, DEFAULT_PARTICIPATION_TOL};
 use wheelrail_solver::analysis::{analyze_model, AnalysisOptions};
 use wheelrail_solver::model::{Model, Parameters};
-use wheelrail_solver::reduced::contact_update::ContactCache;
+use wheelrail_solver::reduced::contact_update::{ContactBase, ContactCache};
 use wheelrail_solver::reduced::ReducedModel;
+use wheelrail_solver::stability::QepEigen;
 
 /// Largest relative distance from each of `a` to the nearest of `b`, and from each of `b` to `a`.
 fn mismatch(a: &[c64], b: &[c64]) -> f64 {
@@ -45,6 +46,72 @@ fn zeta_budget(a: &[c64], reference: &[c64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Largest relative residual $\|(s^2M + sC + K)x\| / ((|s|^2\|M\| + |s|\|C\| + \|K\|)\|x\|)$ of
+/// the eigenpairs `modes` in the reduced problem at `point`.
+fn largest_residual(model: &ReducedModel, point: &Parameters, modes: &[QepEigen]) -> f64 {
+    let pm = model.point_matrices(point).expect("point matrices");
+    let (m, c, k) = (&model.mass, &pm.c, &pm.k);
+    let n = m.nrows();
+    modes
+        .iter()
+        .map(|e| {
+            let s = e.lambda;
+            let r: f64 = (0..n)
+                .map(|i| {
+                    (0..n)
+                        .map(|j| (s * s * m[(i, j)] + s * c[(i, j)] + k[(i, j)]) * e.x[j])
+                        .sum::<c64>()
+                        .norm_sqr()
+                })
+                .sum::<f64>()
+                .sqrt();
+            let scale = s.norm_sqr() * m.norm_l2() + s.norm() * c.norm_l2() + k.norm_l2();
+            r / (scale * e.x.norm_l2())
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The largest residual of the update's band modes at `point` (see [`largest_residual`]), and
+/// their eigenvalues.
+fn mode_residuals(model: &ReducedModel, base: &ContactBase, point: &Parameters) -> (f64, Vec<c64>) {
+    let modes = base.band_modes(model, point).expect("update modes");
+    (
+        largest_residual(model, point, &modes),
+        modes.iter().map(|e| e.lambda).collect(),
+    )
+}
+
+/// Smallest MAC between the update's and the dense solve's vector of each mode of the band whose
+/// eigenvalue is separated from the others (by 1e-3 relative; nearly repeated modes have no
+/// unique vectors).
+fn mac_against_dense(model: &ReducedModel, base: &ContactBase, point: &Parameters) -> f64 {
+    let modes = base.band_modes(model, point).expect("update modes");
+    let dense = model.evaluate_detailed(point, &[]).expect("dense modes");
+    let lambdas: Vec<c64> = dense.iter().map(|d| d.eigen.lambda).collect();
+    dense
+        .iter()
+        .filter(|d| {
+            let l = d.eigen.lambda;
+            lambdas
+                .iter()
+                .filter(|&&o| o != l)
+                .all(|o| (o - l).norm() > 1e-3 * l.norm())
+        })
+        .map(|d| {
+            let u = modes
+                .iter()
+                .min_by(|p, q| {
+                    (p.lambda - d.eigen.lambda)
+                        .norm()
+                        .total_cmp(&(q.lambda - d.eigen.lambda).norm())
+                })
+                .expect("modes");
+            let dot: c64 = (0..u.x.nrows()).map(|i| u.x[i].conj() * d.eigen.x[i]).sum();
+            dot.norm_sqr() / (u.x.squared_norm_l2() * d.eigen.x.squared_norm_l2())
+        })
+        .fold(1.0, f64::min)
+}
+
 #[test]
 fn oscillator_eigenvalues_follow_the_analytic_flutter() {
     let model = common::oscillator();
@@ -63,6 +130,12 @@ fn oscillator_eigenvalues_follow_the_analytic_flutter() {
             mismatch(&values, &dense) < tol,
             "mu = {mu}: {values:?} vs dense {dense:?}"
         );
+        // The modes' vectors, away from the defective pair at the threshold.
+        if mu != 0.2 {
+            let (residual, lambdas) = mode_residuals(&model, &base, &common::at_mu(mu));
+            assert!(mismatch(&lambdas, &exact) < tol, "mu = {mu}: modes {lambdas:?}");
+            assert!(residual < 1e-12, "mu = {mu}: eigenvector residual {residual:e}");
+        }
     }
 }
 
@@ -166,6 +239,15 @@ fn short_track_updates_reproduce_the_dense_band_eigenvalues() {
             let values = base.band_eigenvalues(&model, &p).expect("update");
             assert_eq!(values.len(), dense.len(), "track {t} mu {mu}: mode count");
             let err = mismatch(&values, &dense);
+            let (residual, lambdas) = mode_residuals(&model, &base, &p);
+            let worst_mac = mac_against_dense(&model, &base, &p);
+            let dense_modes: Vec<QepEigen> = model
+                .evaluate_detailed(&p, &[])
+                .expect("dense modes")
+                .into_iter()
+                .map(|d| d.eigen)
+                .collect();
+            let dense_residual = largest_residual(&model, &p, &dense_modes);
             println!(
                 "{t:>5} {mu:>5.2} {load:>5.2} {:>6} {:>8} {:>8} {:>7} {:>7} {:>7} {:>9.1} {:>9.1} {err:>9.1e}",
                 values.len(),
@@ -176,6 +258,23 @@ fn short_track_updates_reproduce_the_dense_band_eigenvalues() {
                 stats.full_rows,
                 1e3 * t_update,
                 1e3 * t_dense
+            );
+            println!(
+                "      vectors: largest residual {residual:.1e} (dense solve {dense_residual:.1e}), smallest MAC with the dense solve's {worst_mac:.6}"
+            );
+            // The modes' vectors: eigenpairs of the reduced problem, and the dense solve's
+            // vectors wherever a mode is separated from the others.
+            assert!(
+                mismatch(&lambdas, &values) < 1e-14,
+                "track {t} mu {mu}: modes vs eigenvalues"
+            );
+            assert!(
+                residual < 1e-10f64.max(10.0 * dense_residual),
+                "track {t} mu {mu} load ×{load}: eigenvector residual {residual:e} (dense {dense_residual:e})"
+            );
+            assert!(
+                worst_mac > 0.999,
+                "track {t} mu {mu} load ×{load}: MAC {worst_mac}"
             );
             // The base's local expansions serve most evaluations of the secular function.
             assert!(
@@ -247,15 +346,10 @@ fn short_track_sweeps_through_the_cache_match_the_dense_solve() {
     assert!(c.updates > points.len() / 2, "most points are updates: {c:?}");
 }
 
-/// Benchmark on the default model (run by name; a table for the README): a μ sweep at the
-/// nominal track and a μ × K_RV grid through a [`ContactCache`] against the dense eigenvalues-only
-/// solve of every point. `WR_REDUCED=FILE` (from `wheelrail reduce`) skips building the reduced
-/// model (about three minutes).
-/// `cargo test --release -p wheelrail-solver --test reduced_contact_update default_model_contact_updates -- --ignored --nocapture`
-#[test]
-#[ignore = "benchmark: the default model (minutes)"]
-fn default_model_contact_updates() {
-    let model = match std::env::var("WR_REDUCED") {
+/// The default model's reduced model: from `WR_REDUCED=FILE` (from `wheelrail reduce`), or built
+/// (about three minutes).
+fn default_reduced_model() -> ReducedModel {
+    match std::env::var("WR_REDUCED") {
         Ok(path) => ReducedModel::load(std::path::Path::new(&path)).expect("reduced model file"),
         Err(_) => {
             let quiet = |_: &str| {};
@@ -266,7 +360,55 @@ fn default_model_contact_updates() {
             let nominal = analyze_model(&Model::default(), &opts).expect("nominal analysis");
             reduced_model(&nominal, DEFAULT_PARTICIPATION_TOL).expect("reduced model")
         }
-    };
+    }
+}
+
+/// The band's modes with vectors from updates on the default model against the dense solve's
+/// (run by name): residuals no worse than the dense solve's, and the dense vectors of separated
+/// modes reproduced.
+/// `cargo test --release -p wheelrail-solver --test reduced_contact_update default_model_update_modes -- --ignored --nocapture`
+#[test]
+#[ignore = "benchmark: the default model (minutes)"]
+fn default_model_update_modes() {
+    let model = default_reduced_model();
+    let base = model.contact_base(&model.nominal).expect("base");
+    for mu in [0.3, 0.6] {
+        let p = Parameters {
+            mu,
+            ..model.nominal.clone()
+        };
+        let clock = Instant::now();
+        let (residual, _) = mode_residuals(&model, &base, &p);
+        let t_update = clock.elapsed().as_secs_f64();
+        let dense_modes: Vec<QepEigen> = model
+            .evaluate_detailed(&p, &[])
+            .expect("dense modes")
+            .into_iter()
+            .map(|d| d.eigen)
+            .collect();
+        let dense_residual = largest_residual(&model, &p, &dense_modes);
+        let worst_mac = mac_against_dense(&model, &base, &p);
+        println!(
+            "mu {mu}: {} modes, largest residual {residual:.1e} (dense {dense_residual:.1e}), smallest MAC {worst_mac:.6} ({t_update:.1} s with the residuals)",
+            dense_modes.len()
+        );
+        assert!(
+            residual < 1e-10f64.max(10.0 * dense_residual),
+            "mu {mu}: residual {residual:e}"
+        );
+        assert!(worst_mac > 0.999, "mu {mu}: MAC {worst_mac}");
+    }
+}
+
+/// Benchmark on the default model (run by name; a table for the README): a μ sweep at the
+/// nominal track and a μ × K_RV grid through a [`ContactCache`] against the dense eigenvalues-only
+/// solve of every point. `WR_REDUCED=FILE` (from `wheelrail reduce`) skips building the reduced
+/// model (about three minutes).
+/// `cargo test --release -p wheelrail-solver --test reduced_contact_update default_model_contact_updates -- --ignored --nocapture`
+#[test]
+#[ignore = "benchmark: the default model (minutes)"]
+fn default_model_contact_updates() {
+    let model = default_reduced_model();
     println!(
         "reduced model: {} coordinates, band {:?} Hz",
         model.size(),

@@ -257,7 +257,7 @@ fn fill_flagged(
         })
         .collect();
     // Each design point recurs once per flagged scenario.
-    model.plan_spectra(&announced);
+    model.plan_points(&announced);
     for s in flagged {
         let g = (0..z.len())
             .into_par_iter()

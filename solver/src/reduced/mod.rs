@@ -1,6 +1,6 @@
 //! Parametric reduced model: the assembled system projected onto one basis Φ (n × N), with every
 //! matrix kept affine in the parameters, so that a new parameter point costs one small dense
-//! eigen-solve (issue 3, item 1).
+//! eigen-solve.
 //!
 //! With generalized coordinates q (u ≈ Φ q) the reduced equation of motion is
 //! $M_r\ddot q + C_r(p)\dot q + (K_r(p) - \mu_{\rm eff} k_H F_r) q = \Phi^T f$, with

@@ -132,6 +132,24 @@ impl ReducedModel {
         Ok(out)
     }
 
+    /// Band modes without sensitivities (from a contact update, say), labelled and sorted by
+    /// frequency as [`ReducedModel::evaluate_detailed`] returns them.
+    pub fn detailed_modes(&self, band: Vec<QepEigen>) -> Vec<DetailedMode> {
+        let mut out: Vec<DetailedMode> = band
+            .into_iter()
+            .map(|e| DetailedMode {
+                frequency_hz: e.lambda.im / (2.0 * PI),
+                effective_damping_ratio: effective_damping_ratio(e.lambda),
+                unstable: is_unstable(e.lambda),
+                label: self.label_of(&e.x),
+                sensitivities: Vec::new(),
+                eigen: e,
+            })
+            .collect();
+        out.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+        out
+    }
+
     /// The eigenvalues λ (rad/s, Im λ > 0) in the band at `point`, by increasing frequency, without
     /// vectors: the same eigenvalues as [`ReducedModel::evaluate_detailed`] for less than half
     /// its work.

@@ -12,6 +12,7 @@
 
 use super::{same_track, ContactBase};
 use crate::model::Parameters;
+use crate::reduced::select::DetailedMode;
 use crate::reduced::{ReducedError, ReducedModel};
 use faer::c64;
 use std::sync::{Arc, Condvar, Mutex};
@@ -175,6 +176,27 @@ impl ContactCache {
         }
         st.bases.push(new.clone());
         Some(new)
+    }
+
+    /// The modes in the model's band at `point` with their right vectors, by increasing frequency
+    /// (as [`ReducedModel::evaluate_detailed`] without parameters).
+    pub fn band_modes(
+        &self,
+        model: &ReducedModel,
+        point: &Parameters,
+    ) -> Result<Vec<DetailedMode>, ReducedError> {
+        if let Some(base) = self.base(model, point) {
+            match base.band_modes(model, point) {
+                Ok(modes) => {
+                    self.lock().counts.updates += 1;
+                    return Ok(model.detailed_modes(modes));
+                }
+                Err(_) => self.lock().counts.refused += 1,
+            }
+        }
+        let modes = model.evaluate_detailed(point, &[])?;
+        self.lock().counts.full += 1;
+        Ok(modes)
     }
 
     /// The eigenvalues with Im λ > 0 in the model's band at `point`, by increasing frequency (as

@@ -26,6 +26,7 @@
 mod cache;
 mod checks;
 mod local;
+mod modes;
 mod resolvent;
 mod roots;
 
@@ -86,6 +87,8 @@ pub struct ContactBase {
     partner: Vec<usize>,
     /// $a_i = g x_i$ (2N × c).
     a: Mat<c64>,
+    /// The right vectors $x_i$ (N × 2N), for the modes of an update ([`ContactBase::band_modes`]).
+    right: Mat<c64>,
     /// $g\bar y_i$ and $h\bar y_i$ (2N × c): $b_i = \delta_k\,g\bar y_i - \delta_f\,h\bar y_i$.
     yg: Mat<c64>,
     yh: Mat<c64>,
@@ -174,8 +177,15 @@ impl ContactBase {
         let mut a = Mat::<c64>::zeros(poles, nc);
         let mut yg = Mat::<c64>::zeros(poles, nc);
         let mut yh = Mat::<c64>::zeros(poles, nc);
+        let mut right = Mat::<c64>::zeros(g.ncols(), poles);
         for e in eig {
             let i = lambda.len();
+            for r in 0..g.ncols() {
+                right[(r, i)] = e.x[r];
+                if !e.real {
+                    right[(r, i + 1)] = e.x[r].conj();
+                }
+            }
             for c in 0..nc {
                 let (mut ax, mut gy, mut hy) = (c64::new(0.0, 0.0), c64::new(0.0, 0.0), c64::new(0.0, 0.0));
                 for r in 0..g.ncols() {
@@ -212,6 +222,7 @@ impl ContactBase {
             lambda,
             partner,
             a,
+            right,
             yg,
             yh,
             sum,
@@ -273,6 +284,13 @@ impl ContactBase {
         model: &ReducedModel,
         point: &Parameters,
     ) -> Result<(Vec<c64>, UpdateStats), ReducedError> {
+        let change = self.change(model, point)?;
+        let (roots, stats) = self.roots(&change)?;
+        Ok((roots.roots.iter().map(|r| r.value).collect(), stats))
+    }
+
+    /// The change from the base to `point` (refused unless it is a contact update in the box).
+    fn change(&self, model: &ReducedModel, point: &Parameters) -> Result<Change, ReducedError> {
         if !self.covers(point) {
             return Err(ReducedError::Eigen(
                 "contact update: the point changes more than mu, sliding and wheel_load".into(),
@@ -287,10 +305,23 @@ impl ContactBase {
         let b = Mat::from_fn(self.poles(), nc, |i, c| {
             self.yg[(i, c)] * dk - self.yh[(i, c)] * df
         });
-        let local = self.local.get().map(|e| LocalSums::new(e, &self.a, &b, dk, df));
-        let (values, stats) = roots::solve(&self.lambda, &self.partner, &self.a, &b, local.as_ref())?;
-        self.check_traces(&values, dk, df)?;
-        Ok((values, stats))
+        Ok(Change { dk, df, b })
+    }
+
+    /// The roots of the change, checked by the trace identities.
+    fn roots(&self, change: &Change) -> Result<(roots::Roots, UpdateStats), ReducedError> {
+        let local = self.local_sums(change);
+        let (roots, stats) = roots::solve(&self.lambda, &self.partner, &self.a, &change.b, local.as_ref())?;
+        let values: Vec<c64> = roots.roots.iter().map(|r| r.value).collect();
+        self.check_traces(&values, change.dk, change.df)?;
+        Ok((roots, stats))
+    }
+
+    /// The local expansions combined for `change`, when built.
+    fn local_sums(&self, change: &Change) -> Option<LocalSums<'_>> {
+        self.local
+            .get()
+            .map(|e| LocalSums::new(e, &self.a, &change.b, change.dk, change.df))
     }
 
     /// The eigenvalues with Im λ > 0 in the model's band at `point`, by increasing frequency (as
@@ -303,6 +334,13 @@ impl ContactBase {
         let (values, _) = self.eigenvalues(model, point)?;
         Ok(super::select::in_band(values, model.band_hz))
     }
+}
+
+/// A change of the contact terms: δ_k, δ_f and the rows $b_i$ (2N × c) of the module docs.
+struct Change {
+    dk: f64,
+    df: f64,
+    b: Mat<c64>,
 }
 
 /// $g M^{-1} r^T$ for the normal rows g and `rows` r of `model`: $(L^{-1}g^T)^T(L^{-1}r^T)$.

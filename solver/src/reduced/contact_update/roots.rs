@@ -60,7 +60,7 @@ pub fn solve(
     a: &Mat<c64>,
     b: &Mat<c64>,
     local: Option<&LocalSums<'_>>,
-) -> Result<(Vec<c64>, UpdateStats), ReducedError> {
+) -> Result<(Roots, UpdateStats), ReducedError> {
     let np = lambda.len();
     let nc = a.ncols();
     let norm = |m: &Mat<c64>, i: usize| (0..nc).map(|c| m[(i, c)].norm_sqr()).sum::<f64>().sqrt();
@@ -72,12 +72,23 @@ pub fn solve(
         active: active.len(),
         ..UpdateStats::default()
     };
-    let mut values: Vec<c64> = (0..np)
+    let mut values: Vec<Root> = (0..np)
         .filter(|&i| reach[i] <= DEFLATE * lambda[i].norm().max(1.0))
-        .map(|i| lambda[i])
+        .map(|i| Root {
+            value: lambda[i],
+            pole: i,
+            group: None,
+        })
         .collect();
+    let mut solved_groups: Vec<Vec<usize>> = Vec::new();
     if active.is_empty() {
-        return Ok((values, stats));
+        return Ok((
+            Roots {
+                roots: values,
+                groups: solved_groups,
+            },
+            stats,
+        ));
     }
     let dot = |i: usize, j: usize| (0..nc).map(|c| b[(i, c)] * a[(j, c)]).sum::<c64>();
     let group_of = groups(lambda, &active, &reach, &dot);
@@ -136,12 +147,55 @@ pub fn solve(
         )));
     }
     for (g, mirror) in solved.iter().zip(&mirrored) {
-        values.extend(&g.roots);
+        let own = solved_groups.len();
+        solved_groups.push(g.poles.clone());
         if *mirror {
-            values.extend(g.roots.iter().map(|s| s.conj()));
+            solved_groups.push(g.poles.iter().map(|&i| partner[i]).collect());
+        }
+        for &s in &g.roots {
+            let pole = g
+                .poles
+                .iter()
+                .copied()
+                .min_by(|&p, &q| abs(s - lambda[p]).total_cmp(&abs(s - lambda[q])))
+                .unwrap_or(g.poles[0]);
+            values.push(Root {
+                value: s,
+                pole,
+                group: Some(own),
+            });
+            if *mirror {
+                values.push(Root {
+                    value: s.conj(),
+                    pole: partner[pole],
+                    group: Some(own + 1),
+                });
+            }
         }
     }
-    Ok((values, stats))
+    Ok((
+        Roots {
+            roots: values,
+            groups: solved_groups,
+        },
+        stats,
+    ))
+}
+
+/// One root of the changed problem: the base pole it was found from (the nearest of its group)
+/// and its group (an index into [`Roots::groups`]); no group for a pole the change does not
+/// reach (the root is the pole).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Root {
+    pub value: c64,
+    pub pole: usize,
+    pub group: Option<usize>,
+}
+
+/// All roots, and the pole groups that were solved together.
+pub struct Roots {
+    pub roots: Vec<Root>,
+    pub groups: Vec<Vec<usize>>,
 }
 
 /// $G_R$, $G_R'$ (rows of c² entries, row-major) at each row's point, leaving out the row's group:
