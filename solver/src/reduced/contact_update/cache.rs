@@ -17,8 +17,10 @@ use crate::reduced::{ReducedError, ReducedModel};
 use faer::c64;
 use std::sync::{Arc, Condvar, Mutex};
 
-/// Bases kept, and points remembered (one per base they would need).
+/// Bases kept (at most, and within [`KEPT_BYTES`]), and points remembered (one per base they
+/// would need).
 const KEPT_BASES: usize = 16;
+const KEPT_BYTES: usize = 512 << 20;
 const KEPT_POINTS: usize = 64;
 /// Relative change of the contact stiffness within which a base serves a point; beyond, a base
 /// at the point's wheel load is built (a change of k_H moves every mode that feels the contact).
@@ -171,10 +173,11 @@ impl ContactCache {
         let new = Arc::new(new);
         let mut st = self.lock();
         st.counts.bases += 1;
-        if st.bases.len() == KEPT_BASES {
+        st.bases.push(new.clone());
+        let bytes = |bases: &[Arc<ContactBase>]| bases.iter().map(|b| b.footprint()).sum::<usize>();
+        while st.bases.len() > KEPT_BASES || (st.bases.len() > 1 && bytes(&st.bases) > KEPT_BYTES) {
             st.bases.remove(0);
         }
-        st.bases.push(new.clone());
         Some(new)
     }
 

@@ -92,6 +92,13 @@ impl LocalExpansions {
         expansions
     }
 
+    /// Memory held (bytes).
+    pub fn footprint(&self) -> usize {
+        let near: usize = self.near.iter().map(Vec::len).sum();
+        (self.moments_g.len() + self.moments_h.len()) * std::mem::size_of::<c64>()
+            + (near + 3 * self.slot_of.len()) * std::mem::size_of::<usize>()
+    }
+
     /// Fills the moments block of anchors by block: per order, E = d^{m+1} + d'^{m+1} and
     /// F = d^{m+1} − d'^{m+1} (d = 1/(λ_j − λ_i), d' = 1/(λ_j − λ̄_i), zero for near poles),
     /// then E·Re P and F·Im P.

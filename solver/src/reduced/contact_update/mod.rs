@@ -277,6 +277,13 @@ impl ContactBase {
         self.lambda.len()
     }
 
+    /// Memory held (bytes), mostly the right vectors (N × 2N complex) and the local expansions.
+    pub fn footprint(&self) -> usize {
+        let complex = std::mem::size_of::<c64>();
+        let vectors = self.right.nrows() * self.right.ncols() + 4 * self.a.nrows() * self.a.ncols();
+        vectors * complex + self.local.get().map_or(0, LocalExpansions::footprint)
+    }
+
     /// All 2N eigenvalues (rad/s) of the reduced model at `point`, which must differ from the base
     /// in the contact parameters alone (and lie in the model's box).
     pub fn eigenvalues(
