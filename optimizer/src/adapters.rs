@@ -72,13 +72,12 @@ impl StabilityModel for ReducedStability {
         self.count.fetch_add(1, Ordering::Relaxed);
         let m = point_model(&self.model.nominal, point)?;
         let names: Vec<&str> = wrt.iter().map(String::as_str).collect();
-        // Modes without sensitivities (sweeps) may be contact updates of a kept base.
-        let modes = if names.is_empty() {
-            self.contact.band_modes(&self.model, &m.params)
-        } else {
-            self.model.evaluate_detailed(&m.params, &names)
-        }
-        .map_err(reduced_error)?;
+        // Modes alone (sweeps) and their derivatives in `mu` and `wheel_load` (thresholds) may
+        // be contact updates of a kept base.
+        let modes = self
+            .contact
+            .band_modes(&self.model, &m.params, &names)
+            .map_err(reduced_error)?;
         let modes = modes
             .into_iter()
             .map(|d| {

@@ -14,7 +14,7 @@ use wheelrail_solver::analysis::{analyze_model, AnalysisOptions};
 use wheelrail_solver::model::{Model, Parameters};
 use wheelrail_solver::reduced::contact_update::{ContactBase, ContactCache};
 use wheelrail_solver::reduced::ReducedModel;
-use wheelrail_solver::stability::QepEigen;
+use wheelrail_solver::stability::{QepEigen, Sensitivity};
 
 /// Largest relative distance from each of `a` to the nearest of `b`, and from each of `b` to `a`.
 fn mismatch(a: &[c64], b: &[c64]) -> f64 {
@@ -137,6 +137,96 @@ fn oscillator_eigenvalues_follow_the_analytic_flutter() {
             assert!(residual < 1e-12, "mu = {mu}: eigenvector residual {residual:e}");
         }
     }
+}
+
+/// dλ/dp of the update's modes at `point` for `name`, by mode, each nearest its dense mode.
+fn update_derivatives(
+    model: &ReducedModel,
+    base: &ContactBase,
+    point: &Parameters,
+    name: &str,
+) -> Vec<(c64, Option<c64>)> {
+    base.band_modes_with_derivatives(model, point, &[name])
+        .expect("update derivatives")
+        .into_iter()
+        .map(|d| {
+            let derivative = match &d.sensitivities[0].1 {
+                Some(Sensitivity::Simple { dlambda, .. }) => Some(*dlambda),
+                _ => None,
+            };
+            (d.eigen.lambda, derivative)
+        })
+        .collect()
+}
+
+#[test]
+fn oscillator_update_derivatives_match_finite_differences_and_the_dense_sensitivities() {
+    let model = common::oscillator();
+    let base = model.contact_base(&common::at_mu(0.0)).expect("base");
+    let nominal = Parameters::default();
+    for (mu, load) in [(0.0, 1.0), (0.1, 1.0), (0.3, 1.0), (0.3, 1.3), (0.6, 0.7)] {
+        let at = |mu: f64, load: f64| Parameters {
+            mu,
+            wheel_load: load * nominal.wheel_load,
+            ..nominal.clone()
+        };
+        let p = at(mu, load);
+        for name in ["mu", "wheel_load"] {
+            let got = update_derivatives(&model, &base, &p, name);
+            let dense = model.evaluate_detailed(&p, &[name]).expect("dense");
+            // Central differences of the update's eigenvalues (steps of 1e-4 μ and 1e-4 of the load).
+            let h = if name == "mu" { 1e-4 } else { 1e-4 * p.wheel_load };
+            let shifted = |sign: f64| {
+                let q = if name == "mu" {
+                    at(mu + sign * h, load)
+                } else {
+                    at(mu, load + sign * 1e-4 * load)
+                };
+                base.band_eigenvalues(&model, &q).expect("shifted")
+            };
+            // At μ = 0 (the base itself) a forward difference, to first order in h.
+            let forward = name == "mu" && mu < h;
+            let (plus, minus) = (shifted(1.0), if forward { shifted(0.0) } else { shifted(-1.0) });
+            let (width, tol) = if forward { (h, 1e-3) } else { (2.0 * h, 1e-5) };
+            for (lambda, derivative) in &got {
+                let derivative =
+                    derivative.unwrap_or_else(|| panic!("mu {mu} load ×{load} {name}: flagged at {lambda}"));
+                let nearest = |v: &[c64]| {
+                    *v.iter()
+                        .min_by(|a, b| (*a - lambda).norm().total_cmp(&(*b - lambda).norm()))
+                        .expect("values")
+                };
+                let fd = (nearest(&plus) - nearest(&minus)) / width;
+                let reference = dense
+                    .iter()
+                    .min_by(|a, b| {
+                        (a.eigen.lambda - lambda)
+                            .norm()
+                            .total_cmp(&(b.eigen.lambda - lambda).norm())
+                    })
+                    .and_then(|d| match &d.sensitivities[0].1 {
+                        Some(Sensitivity::Simple { dlambda, .. }) => Some(*dlambda),
+                        _ => None,
+                    })
+                    .expect("dense sensitivity");
+                let scale = reference.norm().max(1e-12 * lambda.norm() / h);
+                assert!(
+                    (derivative - fd).norm() <= tol * scale,
+                    "mu {mu} load ×{load} d/d{name} at {lambda}: {derivative} vs central difference {fd}"
+                );
+                assert!(
+                    (derivative - reference).norm() <= 1e-8 * scale,
+                    "mu {mu} load ×{load} d/d{name} at {lambda}: {derivative} vs dense {reference}"
+                );
+            }
+        }
+    }
+    // At the flutter threshold the two modes coalesce: the derivative is flagged.
+    let flagged = update_derivatives(&model, &base, &common::at_mu(0.2), "mu");
+    assert!(
+        flagged.iter().all(|(_, d)| d.is_none()),
+        "at the coalescence: {flagged:?}"
+    );
 }
 
 #[test]
@@ -276,6 +366,40 @@ fn short_track_updates_reproduce_the_dense_band_eigenvalues() {
                 worst_mac > 0.999,
                 "track {t} mu {mu} load ×{load}: MAC {worst_mac}"
             );
+            // dλ/dμ from the update against the dense sensitivities, where both are trusted.
+            if mu == 0.3 && load == 1.0 {
+                let got = update_derivatives(&model, &base, &p, "mu");
+                let dense = model.evaluate_detailed(&p, &["mu"]).expect("dense");
+                let mut compared = 0;
+                for d in &dense {
+                    let Some(Sensitivity::Simple { dlambda, .. }) = &d.sensitivities[0].1 else {
+                        continue;
+                    };
+                    let (lambda, mine) = got
+                        .iter()
+                        .min_by(|a, b| {
+                            (a.0 - d.eigen.lambda)
+                                .norm()
+                                .total_cmp(&(b.0 - d.eigen.lambda).norm())
+                        })
+                        .expect("modes");
+                    let Some(mine) = mine else { continue };
+                    let scale = dlambda.norm().max(1e-9 * lambda.norm());
+                    assert!(
+                        (mine - dlambda).norm() <= 1e-5 * scale,
+                        "track {t}: dλ/dμ at {lambda}: {mine} vs dense {dlambda}"
+                    );
+                    compared += 1;
+                }
+                println!(
+                    "      dλ/dμ: {compared} of {} modes agree with the dense sensitivities",
+                    dense.len()
+                );
+                assert!(
+                    compared > dense.len() / 2,
+                    "track {t}: only {compared} derivatives compared"
+                );
+            }
             // The base's local expansions serve most evaluations of the secular function.
             assert!(
                 stats.local_rows >= stats.full_rows,

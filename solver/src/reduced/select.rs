@@ -135,14 +135,25 @@ impl ReducedModel {
     /// Band modes without sensitivities (from a contact update, say), labelled and sorted by
     /// frequency as [`ReducedModel::evaluate_detailed`] returns them.
     pub fn detailed_modes(&self, band: Vec<QepEigen>) -> Vec<DetailedMode> {
+        let none = vec![Vec::new(); band.len()];
+        self.detailed_modes_with(band, none)
+    }
+
+    /// As [`ReducedModel::detailed_modes`], each mode with its sensitivities.
+    pub fn detailed_modes_with(
+        &self,
+        band: Vec<QepEigen>,
+        sensitivities: Vec<Vec<(String, Option<Sensitivity>)>>,
+    ) -> Vec<DetailedMode> {
         let mut out: Vec<DetailedMode> = band
             .into_iter()
-            .map(|e| DetailedMode {
+            .zip(sensitivities)
+            .map(|(e, sensitivities)| DetailedMode {
                 frequency_hz: e.lambda.im / (2.0 * PI),
                 effective_damping_ratio: effective_damping_ratio(e.lambda),
                 unstable: is_unstable(e.lambda),
                 label: self.label_of(&e.x),
-                sensitivities: Vec::new(),
+                sensitivities,
                 eigen: e,
             })
             .collect();

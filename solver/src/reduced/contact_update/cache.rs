@@ -181,23 +181,32 @@ impl ContactCache {
         Some(new)
     }
 
-    /// The modes in the model's band at `point` with their right vectors, by increasing frequency
-    /// (as [`ReducedModel::evaluate_detailed`] without parameters).
+    /// The modes in the model's band at `point` with their right vectors and dλ/dp for each of
+    /// `names`, by increasing frequency (as [`ReducedModel::evaluate_detailed`]). Updates serve
+    /// the modes alone and the derivatives with respect to `mu` and `wheel_load`
+    /// ([`super::contact_derivatives_cover`]); other parameters take the dense solve.
     pub fn band_modes(
         &self,
         model: &ReducedModel,
         point: &Parameters,
+        names: &[&str],
     ) -> Result<Vec<DetailedMode>, ReducedError> {
-        if let Some(base) = self.base(model, point) {
-            match base.band_modes(model, point) {
+        let served = names.is_empty() || super::contact_derivatives_cover(names);
+        if let Some(base) = served.then(|| self.base(model, point)).flatten() {
+            let modes = if names.is_empty() {
+                base.band_modes(model, point).map(|m| model.detailed_modes(m))
+            } else {
+                base.band_modes_with_derivatives(model, point, names)
+            };
+            match modes {
                 Ok(modes) => {
                     self.lock().counts.updates += 1;
-                    return Ok(model.detailed_modes(modes));
+                    return Ok(modes);
                 }
                 Err(_) => self.lock().counts.refused += 1,
             }
         }
-        let modes = model.evaluate_detailed(point, &[])?;
+        let modes = model.evaluate_detailed(point, names)?;
         self.lock().counts.full += 1;
         Ok(modes)
     }

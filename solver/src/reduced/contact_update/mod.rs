@@ -25,12 +25,14 @@
 
 mod cache;
 mod checks;
+mod derivatives;
 mod local;
 mod modes;
 mod resolvent;
 mod roots;
 
 pub use cache::{CacheCounts, ContactCache};
+pub use derivatives::contact_derivatives_cover;
 
 use super::{ReducedError, ReducedModel};
 use crate::model::{Parameters, SPECS};

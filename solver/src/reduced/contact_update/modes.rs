@@ -10,10 +10,11 @@
 //! moves. All the band's vectors are then one matrix product of the base's vectors with these
 //! coefficients; a pole the change does not reach keeps its vector. The small problem's null
 //! vector is accepted where its singular value is below [`NULL_TOL`] |s| (the vector's residual in
-//! the small problem). Roots of one group that coincide (within [`COINCIDENT`]) share a null
-//! space of their number of dimensions, and each takes one of its singular vectors: independent
-//! vectors of the repeated eigenvalue, as a dense solve gives some basis of its eigenspace.
-//! Otherwise the update is refused and the caller solves the point in full.
+//! the small problem). Roots of one group that coincide (within [`COINCIDENT`]) each take their
+//! own singular vector of the null space: independent vectors of a repeated eigenvalue, as a
+//! dense solve gives some basis of its eigenspace; at a defective eigenvalue (a null space of
+//! fewer dimensions than roots, at a coalescence) they share one. A root without a null vector
+//! refuses the update, and the caller solves the point in full.
 
 use super::local::LocalSums;
 use super::roots::{solve_small, Root};
@@ -44,11 +45,22 @@ impl ContactBase {
         model: &ReducedModel,
         point: &Parameters,
     ) -> Result<Vec<QepEigen>, ReducedError> {
+        Ok(self.solve_modes(model, point)?.modes)
+    }
+
+    /// The band's roots and modes at `point`, with what their derivatives need.
+    pub(super) fn solve_modes(
+        &self,
+        model: &ReducedModel,
+        point: &Parameters,
+    ) -> Result<SolvedModes, ReducedError> {
         let change = self.change(model, point)?;
         let (found, _) = self.roots(&change)?;
+        let all: Vec<c64> = found.roots.iter().map(|r| r.value).collect();
         let band: Vec<Root> = found
             .roots
-            .into_iter()
+            .iter()
+            .copied()
             .filter(|r| {
                 let f = r.value.im / (2.0 * PI);
                 r.value.im > 0.0 && f >= model.band_hz[0] && f <= model.band_hz[1]
@@ -57,23 +69,22 @@ impl ContactBase {
         let local = self.local_sums(&change);
         let (np, nc) = (self.poles(), self.a.ncols());
         let mut coefficients = Mat::<c64>::zeros(np, band.len());
+        let mut shares = Vec::with_capacity(band.len());
         for (k, root) in band.iter().enumerate() {
+            let share = coincident_share(&band, k);
+            shares.push(share);
             let Some(gi) = root.group else {
                 coefficients[(root.pole, k)] = c64::new(1.0, 0.0);
                 continue;
             };
             let group = &found.groups[gi];
             let s = root.value;
-            // Roots of the group that coincide with this one share a null space: each takes its
-            // own vector of it, by its rank among them.
-            let coincident: Vec<(usize, c64)> = band
-                .iter()
-                .enumerate()
-                .filter(|(_, r)| r.group == Some(gi) && (r.value - s).norm() <= COINCIDENT * s.norm())
-                .map(|(l, r)| (l, r.value))
+            let problem = self.group_problem(s, group, local.as_ref(), &change)?;
+            let u = null_vector(&problem.small, share, NULL_TOL * s.norm())?;
+            // w = −Z u, the contact vector.
+            let w: Vec<c64> = (0..nc)
+                .map(|c| -(0..group.len()).map(|l| problem.z[(c, l)] * u[l]).sum::<c64>())
                 .collect();
-            let rank = coincident.iter().position(|&(l, _)| l == k).unwrap_or(0);
-            let (u, w) = self.group_vectors(s, group, (coincident.len(), rank), local.as_ref(), &change)?;
             for i in 0..np {
                 if let Some(j) = group.iter().position(|&p| p == i) {
                     coefficients[(i, k)] = -u[j];
@@ -96,7 +107,7 @@ impl ContactBase {
             Par::Seq,
         );
         let n = x.nrows();
-        Ok(band
+        let modes = band
             .iter()
             .enumerate()
             .map(|(k, root)| {
@@ -110,32 +121,29 @@ impl ContactBase {
                     condition: f64::INFINITY,
                 }
             })
-            .collect())
+            .collect();
+        Ok(SolvedModes {
+            modes,
+            band,
+            shares,
+            groups: found.groups,
+            all,
+            change,
+        })
     }
 
-    /// At a root s of group S: the coefficients u of the group's own vectors, the null vector of
-    /// $sI - T(s)$ (see [`super::roots`]), and the contact vector $w = -(I + G_R(s))^{-1}A_S u$,
-    /// from which the other poles' coefficients are $-b_i^T w/(s - \lambda_i)$. (Through the
-    /// group's small problem, so that a pole the change barely moves has no 0/0.)
-    fn group_vectors(
+    /// The small problem of group S at s: $I + G_R(s)$, $G_R'(s)$, $Z = (I + G_R)^{-1}A_S$ and
+    /// $sI - T(s) = sI - \Lambda_S + B_S^T Z$ (see [`super::roots`]).
+    pub(super) fn group_problem(
         &self,
         s: c64,
         group: &[usize],
-        (dimension, rank): (usize, usize),
         local: Option<&LocalSums<'_>>,
         change: &Change,
-    ) -> Result<(Vec<c64>, Vec<c64>), ReducedError> {
+    ) -> Result<GroupProblem, ReducedError> {
         let (nc, k) = (self.a.ncols(), group.len());
         let zero = c64::new(0.0, 0.0);
-        let (mut g0, mut g1) = (vec![zero; nc * nc], vec![zero; nc * nc]);
-        if !local.is_some_and(|l| l.evaluate(&self.lambda, s, group, &mut g0, &mut g1)) {
-            for i in (0..self.poles()).filter(|i| !group.contains(i)) {
-                let d = s - self.lambda[i];
-                for (pq, g) in g0.iter_mut().enumerate() {
-                    *g += self.a[(i, pq / nc)] * change.b[(i, pq % nc)] / d;
-                }
-            }
-        }
+        let (g0, g1) = self.rest_sums(s, group, local, &change.b);
         let ig = Mat::<c64>::from_fn(nc, nc, |p, q| {
             g0[p * nc + q] + if p == q { c64::new(1.0, 0.0) } else { zero }
         });
@@ -145,17 +153,82 @@ impl ContactBase {
             let bz: c64 = (0..nc).map(|c| change.b[(group[p], c)] * z[(c, l)]).sum();
             bz + if p == l { s - self.lambda[group[p]] } else { zero }
         });
-        let u = null_vector(&small, dimension, rank, NULL_TOL * s.norm())?;
-        let w = (0..nc)
-            .map(|c| -(0..k).map(|l| z[(c, l)] * u[l]).sum::<c64>())
-            .collect();
-        Ok((u, w))
+        Ok(GroupProblem {
+            ig,
+            g1: Mat::from_fn(nc, nc, |p, q| g1[p * nc + q]),
+            z,
+            small,
+        })
+    }
+
+    /// $G_R(s)$ and $G_R'(s)$ (row-major c × c) of the rows `b` without the poles `group`: from
+    /// the local expansions `local` (built for the same rows) where they serve, else summed.
+    pub(super) fn rest_sums(
+        &self,
+        s: c64,
+        group: &[usize],
+        local: Option<&LocalSums<'_>>,
+        b: &Mat<c64>,
+    ) -> (Vec<c64>, Vec<c64>) {
+        let nc = self.a.ncols();
+        let zero = c64::new(0.0, 0.0);
+        let (mut g0, mut g1) = (vec![zero; nc * nc], vec![zero; nc * nc]);
+        if !local.is_some_and(|l| l.evaluate(&self.lambda, s, group, &mut g0, &mut g1)) {
+            for i in (0..self.poles()).filter(|i| !group.contains(i)) {
+                let d = (s - self.lambda[i]).inv();
+                for pq in 0..nc * nc {
+                    let t = self.a[(i, pq / nc)] * b[(i, pq % nc)] * d;
+                    g0[pq] += t;
+                    g1[pq] -= t * d;
+                }
+            }
+        }
+        (g0, g1)
     }
 }
 
-/// The right singular vector of the `rank`-th smallest singular value of `m`, which has a null
-/// space of `dimension`: its singular values must not exceed `tol`.
-fn null_vector(m: &Mat<c64>, dimension: usize, rank: usize, tol: f64) -> Result<Vec<c64>, ReducedError> {
+/// The band's modes of an update and what their derivatives need.
+pub(super) struct SolvedModes {
+    pub modes: Vec<QepEigen>,
+    pub band: Vec<Root>,
+    /// Per band root: (dimension, rank) of its share of a null space (see [`coincident_share`]).
+    pub shares: Vec<(usize, usize)>,
+    pub groups: Vec<Vec<usize>>,
+    /// All roots' values.
+    pub all: Vec<c64>,
+    pub change: Change,
+}
+
+/// One group's small problem at a root (see [`ContactBase::group_problem`]).
+pub(super) struct GroupProblem {
+    pub ig: Mat<c64>,
+    pub g1: Mat<c64>,
+    pub z: Mat<c64>,
+    pub small: Mat<c64>,
+}
+
+/// Roots of one group that coincide with root k share a null space: its dimension (how many
+/// coincide) and root k's rank among them, by which it takes its own vector of the space.
+fn coincident_share(band: &[Root], k: usize) -> (usize, usize) {
+    let (s, group) = (band[k].value, band[k].group);
+    let coincident: Vec<usize> = (0..band.len())
+        .filter(|&l| {
+            group.is_some() && band[l].group == group && (band[l].value - s).norm() <= COINCIDENT * s.norm()
+        })
+        .collect();
+    (
+        coincident.len().max(1),
+        coincident.iter().position(|&l| l == k).unwrap_or(0),
+    )
+}
+
+/// The right singular vector of the `rank`-th smallest singular value of `m` at `dimension`
+/// coincident roots (`share`), within its null space (the singular values up to `tol`).
+pub(super) fn null_vector(
+    m: &Mat<c64>,
+    (dimension, rank): (usize, usize),
+    tol: f64,
+) -> Result<Vec<c64>, ReducedError> {
     let n = m.nrows();
     let mut s = faer::diag::Diag::<c64>::zeros(n);
     let mut v = Mat::<c64>::zeros(n, n);
@@ -182,14 +255,20 @@ fn null_vector(m: &Mat<c64>, dimension: usize, rank: usize, tol: f64) -> Result<
     .map_err(|e| ReducedError::Eigen(format!("contact update: {e:?}")))?;
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&p, &q| s[p].re.total_cmp(&s[q].re));
-    let value = |k: usize| order.get(k).map_or(f64::INFINITY, |&i| s[i].re);
-    let last = value(dimension.max(1) - 1);
-    // A NaN is not below the tolerance either.
-    let small_enough = matches!(last.partial_cmp(&tol), Some(Ordering::Less | Ordering::Equal));
-    if rank >= n || !small_enough {
+    // The null space: the singular values up to `tol` (a NaN is not below it), at most one per
+    // coincident root. Fewer than the roots is a defective eigenvalue, whose roots share vectors.
+    let small_enough = |k: usize| {
+        matches!(
+            s[order[k]].re.partial_cmp(&tol),
+            Some(Ordering::Less | Ordering::Equal)
+        )
+    };
+    let null = (0..dimension.min(n)).take_while(|&k| small_enough(k)).count();
+    if null == 0 {
         return Err(ReducedError::Eigen(format!(
-            "contact update: no null space of {dimension} at the root (singular value {last:.1e} above {tol:.1e})"
+            "contact update: no null vector at the root (smallest singular value {:.1e} above {tol:.1e})",
+            s[order[0]].re
         )));
     }
-    Ok((0..n).map(|r| v[(r, order[rank])]).collect())
+    Ok((0..n).map(|r| v[(r, order[rank.min(null - 1)])]).collect())
 }
