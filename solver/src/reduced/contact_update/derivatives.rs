@@ -20,11 +20,12 @@
 use super::local::LocalSums;
 use super::modes::null_vector;
 use super::roots::solve_small;
-use super::ContactBase;
+use super::{Change, ContactBase};
 use crate::model::Parameters;
 use crate::reduced::select::DetailedMode;
 use crate::reduced::{ReducedError, ReducedModel};
 use crate::stability::sensitivity::{classify, SensitivityOptions};
+use crate::stability::Sensitivity;
 use faer::{c64, Mat};
 
 /// Relative step of the wheel load for dk_H/dN (the Hertz stiffness is smooth in the load).
@@ -67,43 +68,96 @@ impl ContactBase {
         for (k, root) in solved.band.iter().enumerate() {
             let own = [root.pole];
             let group: &[usize] = root.group.map_or(&own, |g| &solved.groups[g]);
-            let s = root.value;
-            let problem = self.group_problem(s, group, local.as_ref(), change)?;
-            let share = solved.shares[k];
-            let u = null_vector(&problem.small, share, NULL_TOL * s.norm())?;
-            let t = null_vector(&problem.small.transpose().to_owned(), share, NULL_TOL * s.norm())?;
-            // Z u, then (I + G_R)⁻¹ applied to G_R' Z u and to each ∂G_R Z u.
-            let zu = Mat::<c64>::from_fn(nc, 1, |c, _| {
-                (0..group.len()).map(|l| problem.z[(c, l)] * u[l]).sum()
-            });
-            let through = |m: &Mat<c64>| -> Result<Vec<c64>, ReducedError> {
-                let y = solve_small(problem.ig.as_ref(), (m * &zu).as_ref())?;
-                Ok((0..nc).map(|c| y[(c, 0)]).collect())
+            let at_root = Root {
+                s: root.value,
+                group,
+                share: solved.shares[k],
             };
-            let b_dot =
-                |rows: &Mat<c64>, j: usize, v: &[c64]| (0..nc).map(|c| rows[(j, c)] * v[c]).sum::<c64>();
-            let zu_col: Vec<c64> = (0..nc).map(|c| zu[(c, 0)]).collect();
-            let slope = through(&problem.g1)?;
-            let den: c64 = (0..group.len())
-                .map(|p| t[p] * (u[p] - b_dot(&change.b, group[p], &slope)))
-                .sum();
-            let norm = |v: &[c64]| v.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt();
-            let condition = norm(&t) * norm(&u) / den.norm();
-            let mut of_mode = Vec::with_capacity(names.len());
-            for ((name, rows), partial) in names.iter().zip(&rows).zip(&partial) {
+            let of_mode = match self.root_derivatives(&at_root, change, local.as_ref(), &rows, &partial) {
+                Ok(quotients) => quotients
+                    .into_iter()
+                    .map(|(num, den, condition)| {
+                        classify(at_root.s, -num, den, condition, &solved.all, &opts)
+                    })
+                    .collect(),
+                Err(e) => {
+                    // A root too close to another for its small problem (exactly repeated poles)
+                    // is near a coalescence anyway: flagged. Any other failure refuses the update.
+                    let flagged = classify(
+                        at_root.s,
+                        c64::new(0.0, 0.0),
+                        c64::new(0.0, 0.0),
+                        f64::INFINITY,
+                        &solved.all,
+                        &opts,
+                    );
+                    match flagged {
+                        Sensitivity::NearCoalescence { rel_gap, .. }
+                            if rel_gap < opts.coalescence_rel_gap =>
+                        {
+                            vec![flagged; names.len()]
+                        }
+                        _ => return Err(e),
+                    }
+                }
+            };
+            sensitivities.push(
+                names
+                    .iter()
+                    .map(|n| n.to_string())
+                    .zip(of_mode.into_iter().map(Some))
+                    .collect(),
+            );
+        }
+        Ok(model.detailed_modes_with(solved.modes, sensitivities))
+    }
+
+    /// For each direction (its rows ∂b and their local sums): the numerator tᵀ∂T u, the
+    /// denominator tᵀ(I − T′)u and the condition ‖t‖‖u‖/|tᵀ(I − T′)u| at `root`.
+    fn root_derivatives(
+        &self,
+        root: &Root<'_>,
+        change: &Change,
+        local: Option<&LocalSums<'_>>,
+        rows: &[Mat<c64>],
+        partial: &[Option<LocalSums<'_>>],
+    ) -> Result<Vec<(c64, c64, f64)>, ReducedError> {
+        let (s, group) = (root.s, root.group);
+        let nc = self.a.ncols();
+        let problem = self.group_problem(s, group, local, change)?;
+        let u = null_vector(&problem.small, root.share, NULL_TOL * s.norm())?;
+        let t = null_vector(
+            &problem.small.transpose().to_owned(),
+            root.share,
+            NULL_TOL * s.norm(),
+        )?;
+        // Z u, then (I + G_R)⁻¹ applied to G_R' Z u and to each ∂G_R Z u.
+        let zu = Mat::<c64>::from_fn(nc, 1, |c, _| {
+            (0..group.len()).map(|l| problem.z[(c, l)] * u[l]).sum()
+        });
+        let through = |m: &Mat<c64>| -> Result<Vec<c64>, ReducedError> {
+            let y = solve_small(problem.ig.as_ref(), (m * &zu).as_ref())?;
+            Ok((0..nc).map(|c| y[(c, 0)]).collect())
+        };
+        let b_dot = |rows: &Mat<c64>, j: usize, v: &[c64]| (0..nc).map(|c| rows[(j, c)] * v[c]).sum::<c64>();
+        let zu_col: Vec<c64> = (0..nc).map(|c| zu[(c, 0)]).collect();
+        let slope = through(&problem.g1)?;
+        let den: c64 = (0..group.len())
+            .map(|p| t[p] * (u[p] - b_dot(&change.b, group[p], &slope)))
+            .sum();
+        let norm = |v: &[c64]| v.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt();
+        let condition = norm(&t) * norm(&u) / den.norm();
+        rows.iter()
+            .zip(partial)
+            .map(|(rows, partial)| {
                 let (dg, _) = self.rest_sums(s, group, partial.as_ref(), rows);
-                let dg = Mat::<c64>::from_fn(nc, nc, |p, q| dg[p * nc + q]);
-                let y = through(&dg)?;
+                let y = through(&Mat::<c64>::from_fn(nc, nc, |p, q| dg[p * nc + q]))?;
                 let num: c64 = (0..group.len())
                     .map(|p| t[p] * (b_dot(&change.b, group[p], &y) - b_dot(rows, group[p], &zu_col)))
                     .sum();
-                // classify returns −num/den.
-                let sensitivity = classify(s, -num, den, condition, &solved.all, &opts);
-                of_mode.push((name.to_string(), Some(sensitivity)));
-            }
-            sensitivities.push(of_mode);
-        }
-        Ok(model.detailed_modes_with(solved.modes, sensitivities))
+                Ok((num, den, condition))
+            })
+            .collect()
     }
 
     /// (∂δ_k/∂p, ∂δ_f/∂p) of contact parameter `name` at `point`.
@@ -133,6 +187,13 @@ impl ContactBase {
             ))),
         }
     }
+}
+
+/// A band root and its group, with its share of a null space (see `modes::coincident_share`).
+struct Root<'a> {
+    s: c64,
+    group: &'a [usize],
+    share: (usize, usize),
 }
 
 /// Whether every name is a contact parameter with a derivative from the update.
