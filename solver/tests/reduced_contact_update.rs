@@ -71,6 +71,18 @@ fn largest_residual(model: &ReducedModel, point: &Parameters, modes: &[QepEigen]
         .fold(0.0, f64::max)
 }
 
+/// The largest residual of the dense solve's band modes at `point` (right vectors, as sweeps
+/// take them), for comparison.
+fn dense_residual(model: &ReducedModel, point: &Parameters) -> f64 {
+    let modes: Vec<QepEigen> = model
+        .evaluate_detailed(point, &[])
+        .expect("dense modes")
+        .into_iter()
+        .map(|d| d.eigen)
+        .collect();
+    largest_residual(model, point, &modes)
+}
+
 /// The largest residual of the update's band modes at `point` (see [`largest_residual`]), and
 /// their eigenvalues.
 fn mode_residuals(model: &ReducedModel, base: &ContactBase, point: &Parameters) -> (f64, Vec<c64>) {
@@ -331,13 +343,7 @@ fn short_track_updates_reproduce_the_dense_band_eigenvalues() {
             let err = mismatch(&values, &dense);
             let (residual, lambdas) = mode_residuals(&model, &base, &p);
             let worst_mac = mac_against_dense(&model, &base, &p);
-            let dense_modes: Vec<QepEigen> = model
-                .evaluate_detailed(&p, &[])
-                .expect("dense modes")
-                .into_iter()
-                .map(|d| d.eigen)
-                .collect();
-            let dense_residual = largest_residual(&model, &p, &dense_modes);
+            let dense_residual = dense_residual(&model, &p);
             println!(
                 "{t:>5} {mu:>5.2} {load:>5.2} {:>6} {:>8} {:>8} {:>7} {:>7} {:>7} {:>9.1} {:>9.1} {err:>9.1e}",
                 values.len(),
@@ -502,19 +508,13 @@ fn default_model_update_modes() {
             ..model.nominal.clone()
         };
         let clock = Instant::now();
-        let (residual, _) = mode_residuals(&model, &base, &p);
+        let (residual, lambdas) = mode_residuals(&model, &base, &p);
         let t_update = clock.elapsed().as_secs_f64();
-        let dense_modes: Vec<QepEigen> = model
-            .evaluate_detailed(&p, &[])
-            .expect("dense modes")
-            .into_iter()
-            .map(|d| d.eigen)
-            .collect();
-        let dense_residual = largest_residual(&model, &p, &dense_modes);
+        let dense_residual = dense_residual(&model, &p);
         let worst_mac = mac_against_dense(&model, &base, &p);
         println!(
             "mu {mu}: {} modes, largest residual {residual:.1e} (dense {dense_residual:.1e}), smallest MAC {worst_mac:.6} ({t_update:.1} s with the residuals)",
-            dense_modes.len()
+            lambdas.len()
         );
         assert!(
             residual < 1e-10f64.max(10.0 * dense_residual),
