@@ -18,7 +18,7 @@
 //! flagged, not returned.
 
 use super::local::LocalSums;
-use super::modes::null_vector;
+use super::modes::{null_vector, NULL_TOL};
 use super::roots::solve_small;
 use super::{Change, ContactBase};
 use crate::model::Parameters;
@@ -30,8 +30,6 @@ use faer::{c64, Mat};
 
 /// Relative step of the wheel load for dk_H/dN (the Hertz stiffness is smooth in the load).
 const LOAD_STEP: f64 = 1e-6;
-/// Null-space tolerance (relative to |s|) of the left vector, as of the right one.
-const NULL_TOL: f64 = 1e-7;
 
 impl ContactBase {
     /// The band's modes at `point` (a contact update of this base) with dλ/dp for each of

@@ -32,7 +32,7 @@ use std::f64::consts::PI;
 /// Largest singular value, relative to |s|, of the null space of the group's small problem at
 /// an accepted root (its vector's residual there); the roots themselves converge to 1e-12, or
 /// to 1e-7 near a coalescence.
-const NULL_TOL: f64 = 1e-7;
+pub(super) const NULL_TOL: f64 = 1e-7;
 /// Roots of one group closer than this (relative to |s|) are taken as one repeated root.
 const COINCIDENT: f64 = 1e-9;
 
