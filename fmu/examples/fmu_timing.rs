@@ -1,6 +1,6 @@
-//! Times the FMU through the importer: instantiate + initialize, DoStep with constant inputs, and
-//! DoStep with μ changing every step (to a new value, and alternating between two values seen
-//! before), for the synthetic model of the given basis size (default 40)
+//! Times the FMU through the importer: instantiate + initialize, DoStep with constant inputs, the
+//! first change of μ, DoStep with μ new at every step, constant inputs again, and μ alternating
+//! between two values seen before, for the synthetic model of the given basis size (default 40)
 //! or for a reduced-model file (`wheelrail reduce --out FILE.wrm`).
 //! Run: `cargo run --release -p wheelrail-fmu --example fmu_timing -- [N | FILE.wrm]` after
 //! building the lib.
@@ -49,16 +49,30 @@ fn main() {
         t += h;
     }
     let constant = s.elapsed() / steps;
+    // The first change of μ builds the frictionless base of the contact updates (once per
+    // track); every later new value is an update of it.
     let s = Instant::now();
-    let changes = if n > 200 { 10 } else { 50 };
+    inst.set_real("mu", 0.299).expect("mu");
+    assert_eq!(inst.do_step(t, h), 0);
+    t += h;
+    let first_change = s.elapsed();
+    let s = Instant::now();
+    let changes = if n > 200 { 40 } else { 200 };
     for k in 0..changes {
         inst.set_real("mu", 0.3 + 0.001 * k as f64).expect("mu");
         assert_eq!(inst.do_step(t, h), 0);
         t += h;
     }
     let changing = s.elapsed() / changes;
+    // Constant inputs again, now at a point reached by an update.
+    let s = Instant::now();
+    for _ in 0..steps {
+        assert_eq!(inst.do_step(t, h), 0);
+        t += h;
+    }
+    let constant_update = s.elapsed() / steps;
     // A master that returns to a few points (dry and wet patches): μ alternates between two
-    // values seen once before, so each step transfers the state between two kept points.
+    // values seen once before.
     for mu in [0.5, 0.6] {
         inst.set_real("mu", mu).expect("mu");
         assert_eq!(inst.do_step(t, h), 0);
@@ -76,7 +90,9 @@ fn main() {
     println!("N = {n} (state 2N = {})", 2 * n);
     println!("instantiate: {t_inst:?}; instantiate + initialize: {t_init:?}");
     println!("DoStep, constant inputs: {constant:?}");
-    println!("DoStep, mu changing every step: {changing:?}");
-    println!("DoStep, mu alternating between two kept values: {alternating:?}");
+    println!("DoStep, first change of mu (builds the base of the updates): {first_change:?}");
+    println!("DoStep, mu new every step: {changing:?}");
+    println!("DoStep, constant inputs at an updated point: {constant_update:?}");
+    println!("DoStep, mu alternating between two values seen before: {alternating:?}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -66,7 +66,7 @@ fn alternating_points_are_kept_and_stay_exact() {
         StateSpace::new(&model, &p1).unwrap(),
         StateSpace::new(&model, &p2).unwrap(),
     );
-    let mut sim = Simulator::new();
+    let mut sim = Simulator::without_updates();
     let x0 = [1e-6, -2e-6, 3e-3, 1e-3];
     let (r, h) = ([2e-6], 1e-3);
     sim.set_state(x0.to_vec());
@@ -90,6 +90,61 @@ fn alternating_points_are_kept_and_stay_exact() {
         fresh.min_effective_damping_ratio
     );
     assert_eq!(kept.modes.len(), fresh.modes.len());
+}
+
+/// A master that changes μ (or stops the wheels sliding) at every step: after the first point,
+/// prepared in full, each new point is a contact update stepped in the base's modal coordinates,
+/// and after every step the state (and the contact force) equals the fine RK4 integration of
+/// that point's state matrix in sequence; the update's spectrum is the one the full
+/// preparation of the same point gives.
+#[test]
+fn contact_updates_step_like_fine_rk4() {
+    let model = common::oscillator();
+    let mut points: Vec<_> = [0.1, 0.4, 0.25, 0.3, 0.05]
+        .iter()
+        .map(|&mu| common::at_mu(mu))
+        .collect();
+    let mut rolling = common::at_mu(0.3);
+    rolling.sliding = 0.0;
+    points.push(rolling);
+    let mut sim = Simulator::new();
+    let x0 = [1e-6, -2e-6, 3e-3, 1e-3];
+    let (r, h) = ([2e-6], 1e-3);
+    sim.set_state(x0.to_vec());
+    let mut reference = x0.to_vec();
+    for (k, p) in points.iter().enumerate() {
+        let ss = StateSpace::new(&model, p).unwrap();
+        assert!(sim.step(&model, p, &r, h).unwrap());
+        assert_eq!(sim.is_update(), k > 0, "step {k}");
+        reference = rk4(&ss, &reference, &r, h, 20_000);
+        let scale = reference.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        for (a, b) in sim.state().iter().zip(&reference) {
+            assert!((a - b).abs() < 1e-8 * scale, "step {k}: {a} vs {b}");
+        }
+        let force = ss.outputs(&reference, &r)[0];
+        let got = sim.outputs(&r)[0];
+        assert!(
+            (got - force).abs() < 1e-7 * force.abs().max(1.0),
+            "step {k}: {got} vs {force}"
+        );
+        let updated = sim.prepare(&model, p).unwrap().clone();
+        let full = Simulator::without_updates().prepare(&model, p).unwrap().clone();
+        assert_eq!(updated.modes.len(), full.modes.len(), "step {k}");
+        // As sets: a flutter pair has one frequency.
+        let value = |m: &wheelrail_solver::reduced::ReducedMode| num_complex::Complex64::new(m.real, m.imag);
+        for u in &updated.modes {
+            let gap = full
+                .modes
+                .iter()
+                .map(|f| (value(f) - value(u)).norm() / value(f).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                gap < 1e-9,
+                "step {k}: {} is {gap:.1e} from the full spectrum",
+                value(u)
+            );
+        }
+    }
 }
 
 /// Without sliding μ does not enter the dynamics, so two such points are one.

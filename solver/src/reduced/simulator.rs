@@ -7,13 +7,24 @@
 //! default model), returning to a kept point only the transfer of the state into its modal
 //! coordinates (O(N²)). Points without sliding are one point whatever μ is: the friction
 //! coupling is off.
+//!
+//! A point that differs from the current one in `mu`, `sliding` or `wheel_load` alone and is not
+//! kept is a contact update of a frictionless base at the same track
+//! ([`crate::reduced::contact_update`]): its spectrum and its truncated dynamics come from the
+//! update's roots and the state is held in the base's modal coordinates
+//! ([`ContactDynamics`]), so that a master that changes μ at every step pays an update per step,
+//! not an eigen-solve. The base is built at the first such change (once per track); a point
+//! whose update is refused is prepared in full.
 
+use super::contact_update::{same_track, ContactBase, ContactDynamics};
 use super::dynamics::{Discretization, StateSpace};
 use super::isolate::isolated;
 use super::modal_step::{ModalForm, ModalState, ModalStep};
 use super::spectrum::{spectrum_from, ReducedSpectrum};
 use super::{ReducedError, ReducedModel};
 use crate::model::Parameters;
+use num_complex::Complex64;
+use std::sync::Arc;
 
 /// Relative difference below which two step sizes share one discretization.
 const SAME_STEP: f64 = 1e-9;
@@ -21,6 +32,9 @@ const SAME_STEP: f64 = 1e-9;
 const KEPT_POINTS: usize = 8;
 /// … and no more than this memory (bytes) in all, by [`footprint`].
 const KEPT_BYTES: usize = 512 << 20;
+/// Contact updates kept besides the current point (each a few MB on the default model: the
+/// removed roots' vectors and the inputs, O(N) columns).
+const KEPT_UPDATES: usize = 8;
 
 /// How the state is held between steps.
 #[derive(Clone, Debug)]
@@ -29,6 +43,8 @@ enum Held {
     Physical(Vec<f64>),
     /// In the coordinates of the current point's [`ModalForm`].
     Modal(ModalState),
+    /// In the modal coordinates of the contact base (all 2N, conjugates included).
+    Base(Vec<Complex64>),
 }
 
 /// The stepping method of one parameter point.
@@ -88,31 +104,73 @@ fn footprint(n: usize) -> usize {
     (2 * 4 * 8 + 8 + 2 * 2 * 16 + 16) * n * n
 }
 
+/// A current point reached by a contact update of the base.
+#[derive(Clone, Debug)]
+struct Updated {
+    key: Parameters,
+    dynamics: Box<ContactDynamics>,
+}
+
 /// Advances the reduced dynamics step by step, keeping the state-space form, spectrum and
 /// stepping method of the current point and of the points seen last, and the discretization per
 /// (point, h). The state is held inside (in modal coordinates while the point stays the same),
 /// so that a step costs O(N) work.
 #[derive(Clone, Debug)]
 pub struct Simulator {
+    /// The current point when it was prepared in full …
     current: Option<Prepared>,
+    /// … or when it is a contact update of `base`.
+    updated: Option<Updated>,
+    /// Updates of `base` seen before the current point, the most recently used last.
+    kept_updates: Vec<Updated>,
     /// Points prepared before the current one, the most recently used last.
     kept: Vec<Prepared>,
     held: Held,
+    /// Whether contact changes go through updates of a base.
+    updates: bool,
+    base: Option<Arc<ContactBase>>,
+    /// A point at whose track a base could not be built (not tried again there).
+    failed_base: Option<Parameters>,
 }
 
 impl Default for Simulator {
     fn default() -> Self {
         Simulator {
             current: None,
+            updated: None,
+            kept_updates: Vec::new(),
             kept: Vec::new(),
             held: Held::Physical(Vec::new()),
+            updates: true,
+            base: None,
+            failed_base: None,
         }
     }
 }
 
 impl Simulator {
+    /// A simulator that steps contact changes through updates of a base.
     pub fn new() -> Simulator {
         Simulator::default()
+    }
+
+    /// A simulator that prepares every point in full (an eigen-solve of its state matrix), for
+    /// comparisons.
+    pub fn without_updates() -> Simulator {
+        Simulator {
+            updates: false,
+            ..Simulator::default()
+        }
+    }
+
+    /// Whether the current point is a contact update (else it was prepared in full).
+    pub fn is_update(&self) -> bool {
+        self.updated.is_some()
+    }
+
+    /// Roots removed by the truncation at the current point, when it is a contact update.
+    pub fn update_removed(&self) -> Option<usize> {
+        self.updated.as_ref().map(|u| u.dynamics.removed())
     }
 
     /// Makes `point` the current point (computing it only when it is neither current nor kept)
@@ -123,21 +181,99 @@ impl Simulator {
         point: &Parameters,
     ) -> Result<&ReducedSpectrum, ReducedError> {
         let key = friction_key(point);
-        if self.current.as_ref().is_none_or(|c| c.key != key) {
-            let next = match self.kept.iter().position(|p| p.key == key) {
-                Some(i) => self.kept.remove(i),
-                None => Prepared::compute(model, point)?,
-            };
-            // The held state leaves the coordinates of the old point first.
-            self.held = Held::Physical(self.state());
-            if let Some(old) = self.current.replace(next) {
-                self.keep(old, model.size());
+        let is_current = self.current.as_ref().is_some_and(|c| c.key == key)
+            || self.updated.as_ref().is_some_and(|u| u.key == key);
+        if !is_current {
+            if let Some(i) = self.kept.iter().position(|p| p.key == key) {
+                let next = self.kept.remove(i);
+                self.make_current(next, model);
+            } else if let Some(updated) = self.update(model, &key) {
+                // The held state enters the base's coordinates (it may be there already).
+                if !matches!(self.held, Held::Base(_)) {
+                    let x = self.state();
+                    if let Some(base) = self.base.as_ref() {
+                        self.held = Held::Base(base.coordinates(model, &x)?);
+                    }
+                }
+                if let Some(old) = self.current.take() {
+                    self.keep(old, model.size());
+                }
+                if let Some(old) = self.updated.replace(updated) {
+                    self.keep_update(old);
+                }
+            } else {
+                let next = Prepared::compute(model, point)?;
+                self.make_current(next, model);
             }
         }
-        self.current
-            .as_ref()
-            .map(|c| &c.spectrum)
-            .ok_or_else(|| ReducedError::Eigen("no spectrum".into()))
+        if let (Some(_), Held::Physical(x), Some(base)) = (&self.updated, &self.held, &self.base) {
+            if !x.is_empty() {
+                self.held = Held::Base(base.coordinates(model, x)?);
+            }
+        }
+        match (&self.updated, &self.current) {
+            (Some(u), _) => Ok(u.dynamics.spectrum()),
+            (None, Some(c)) => Ok(&c.spectrum),
+            (None, None) => Err(ReducedError::Eigen("no spectrum".into())),
+        }
+    }
+
+    /// Makes the prepared point `next` current, the held state leaving the old point's
+    /// coordinates first.
+    fn make_current(&mut self, next: Prepared, model: &ReducedModel) {
+        self.held = Held::Physical(self.state());
+        if let Some(old) = self.updated.take() {
+            self.keep_update(old);
+        }
+        if let Some(old) = self.current.replace(next) {
+            self.keep(old, model.size());
+        }
+    }
+
+    /// The contact update to `key` when it differs from the current point in contact
+    /// parameters alone (building the base at the first such change), or None.
+    fn update(&mut self, model: &ReducedModel, key: &Parameters) -> Option<Updated> {
+        let from = match (&self.updated, &self.current) {
+            (Some(u), _) => &u.key,
+            (None, Some(c)) => &c.key,
+            (None, None) => return None,
+        };
+        if !self.updates || !same_track(from, key) {
+            return None;
+        }
+        if let Some(i) = self.kept_updates.iter().position(|u| u.key == *key) {
+            return Some(self.kept_updates.remove(i));
+        }
+        if !self.base.as_ref().is_some_and(|b| b.covers(key)) {
+            if self.failed_base.as_ref().is_some_and(|f| same_track(f, key)) {
+                return None;
+            }
+            match isolated(|| model.contact_base(key)) {
+                Ok(base) => {
+                    self.base = Some(Arc::new(base));
+                    self.kept_updates.clear();
+                }
+                Err(_) => {
+                    self.failed_base = Some(key.clone());
+                    return None;
+                }
+            }
+        }
+        let base = self.base.as_ref()?;
+        let previous = self.updated.as_ref().map(|u| u.dynamics.as_ref());
+        let dynamics = isolated(|| base.dynamics(model, key, previous)).ok()?;
+        Some(Updated {
+            key: key.clone(),
+            dynamics: Box::new(dynamics),
+        })
+    }
+
+    /// Adds `old` to the kept updates, dropping the least recently used beyond [`KEPT_UPDATES`].
+    fn keep_update(&mut self, old: Updated) {
+        self.kept_updates.push(old);
+        if self.kept_updates.len() > KEPT_UPDATES {
+            self.kept_updates.remove(0);
+        }
     }
 
     /// Adds `old` to the kept points, dropping the least recently used beyond the limits.
@@ -188,6 +324,7 @@ impl Simulator {
         match (&self.held, self.stepper()) {
             (Held::Physical(x), _) => x.clone(),
             (Held::Modal(s), Some(Stepper::Modal(form, _))) => form.state(s),
+            (Held::Base(eta), _) => self.base.as_ref().map_or_else(Vec::new, |b| b.state(eta)),
             // Modal coordinates exist only with their form.
             (Held::Modal(_), _) => Vec::new(),
         }
@@ -209,6 +346,12 @@ impl Simulator {
         // `SAME_STEP` (relative) of the cached one reuses its discretization (the error,
         // of order SAME_STEP·h·|λ|, is far below the model's accuracy).
         let same = |cached: f64| (cached - h).abs() <= SAME_STEP * h.abs();
+        if let Some(updated) = &self.updated {
+            let Held::Base(eta) = &mut self.held else {
+                return Err(ReducedError::Eigen("an update without base coordinates".into()));
+            };
+            return Ok(updated.dynamics.step(eta, r, h));
+        }
         let Some(current) = self.current.as_mut() else {
             return Err(ReducedError::Eigen("not prepared".into()));
         };
@@ -223,6 +366,9 @@ impl Simulator {
                 let mut s = match &self.held {
                     Held::Modal(s) => s.clone(),
                     Held::Physical(x) => form.coordinates(x),
+                    Held::Base(eta) => {
+                        form.coordinates(&self.base.as_ref().map_or_else(Vec::new, |b| b.state(eta)))
+                    }
                 };
                 step.advance(&mut s, r);
                 if !s.is_finite() {
@@ -253,6 +399,9 @@ impl Simulator {
 
     /// Contact force fluctuations ΔN at the held state and inputs `r` for the current point.
     pub fn outputs(&self, r: &[f64]) -> Vec<f64> {
+        if let (Some(u), Held::Base(eta)) = (&self.updated, &self.held) {
+            return u.dynamics.outputs(eta, r);
+        }
         match (&self.held, self.current.as_ref()) {
             (Held::Modal(s), Some(c)) => match &c.stepper {
                 Stepper::Modal(form, _) => form.outputs(s, r),

@@ -55,30 +55,55 @@ impl ReducedModel {
 /// The modes in `band` (Hz) of the eigen-decomposition `eig` of a state matrix of N
 /// generalized coordinates.
 pub(crate) fn spectrum_from(eig: &StateEigen, n: usize, band: [f64; 2]) -> ReducedSpectrum {
-    let mut modes = Vec::new();
-    for (k, &lam) in eig.values.iter().enumerate() {
-        let f = lam.im / (2.0 * PI);
-        if lam.im <= 0.0 || f < band[0] || f > band[1] {
-            continue;
-        }
-        let mut vector: Vec<Complex64> = (0..n).map(|i| eig.right[(i, k)]).collect();
-        let big = vector
+    let modes = eig
+        .values
+        .iter()
+        .enumerate()
+        .filter(|(_, lam)| in_band(**lam, band))
+        .map(|(k, &lam)| {
+            let mut vector: Vec<Complex64> = (0..n).map(|i| eig.right[(i, k)]).collect();
+            let big = vector
+                .iter()
+                .copied()
+                .max_by(|a, b| a.norm().total_cmp(&b.norm()));
+            if let Some(big) = big.filter(|b| b.norm() > 0.0) {
+                vector.iter_mut().for_each(|v| *v /= big);
+            }
+            mode(lam, vector)
+        })
+        .collect();
+    summarize(modes)
+}
+
+/// The modes in `band` (Hz) of the eigenvalues `values` (rad/s), without vectors.
+pub(crate) fn spectrum_from_values(values: &[Complex64], band: [f64; 2]) -> ReducedSpectrum {
+    summarize(
+        values
             .iter()
-            .copied()
-            .max_by(|a, b| a.norm().total_cmp(&b.norm()));
-        if let Some(big) = big.filter(|b| b.norm() > 0.0) {
-            vector.iter_mut().for_each(|v| *v /= big);
-        }
-        let zeta = -2.0 * lam.re / lam.im.abs();
-        modes.push(ReducedMode {
-            frequency_hz: f,
-            real: lam.re,
-            imag: lam.im,
-            effective_damping_ratio: zeta,
-            unstable: lam.re > 0.0,
-            vector,
-        });
+            .filter(|lam| in_band(**lam, band))
+            .map(|&lam| mode(lam, Vec::new()))
+            .collect(),
+    )
+}
+
+fn in_band(lam: Complex64, band: [f64; 2]) -> bool {
+    let f = lam.im / (2.0 * PI);
+    lam.im > 0.0 && f >= band[0] && f <= band[1]
+}
+
+fn mode(lam: Complex64, vector: Vec<Complex64>) -> ReducedMode {
+    ReducedMode {
+        frequency_hz: lam.im / (2.0 * PI),
+        real: lam.re,
+        imag: lam.im,
+        effective_damping_ratio: -2.0 * lam.re / lam.im.abs(),
+        unstable: lam.re > 0.0,
+        vector,
     }
+}
+
+/// The spectrum of `modes`: sorted by frequency, with its summary.
+fn summarize(mut modes: Vec<ReducedMode>) -> ReducedSpectrum {
     modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
     let min_zeta = modes
         .iter()

@@ -30,9 +30,11 @@ mod local;
 mod modes;
 mod resolvent;
 mod roots;
+mod stepping;
 
 pub use cache::{CacheCounts, ContactCache};
 pub use derivatives::contact_derivatives_cover;
+pub use stepping::ContactDynamics;
 
 use super::{ReducedError, ReducedModel};
 use crate::model::{Parameters, SPECS};
@@ -89,8 +91,10 @@ pub struct ContactBase {
     partner: Vec<usize>,
     /// $a_i = g x_i$ (2N × c).
     a: Mat<c64>,
-    /// The right vectors $x_i$ (N × 2N), for the modes of an update ([`ContactBase::band_modes`]).
+    /// The right vectors $x_i$ (N × 2N), for the modes of an update ([`ContactBase::band_modes`]),
+    /// and the left vectors $y_i$, for the modal coordinates of a state ([`ContactBase::coordinates`]).
     right: Mat<c64>,
+    left: Mat<c64>,
     /// $g\bar y_i$ and $h\bar y_i$ (2N × c): $b_i = \delta_k\,g\bar y_i - \delta_f\,h\bar y_i$.
     yg: Mat<c64>,
     yh: Mat<c64>,
@@ -180,12 +184,13 @@ impl ContactBase {
         let mut yg = Mat::<c64>::zeros(poles, nc);
         let mut yh = Mat::<c64>::zeros(poles, nc);
         let mut right = Mat::<c64>::zeros(g.ncols(), poles);
+        let mut left = Mat::<c64>::zeros(g.ncols(), poles);
         for e in eig {
             let i = lambda.len();
             for r in 0..g.ncols() {
-                right[(r, i)] = e.x[r];
+                (right[(r, i)], left[(r, i)]) = (e.x[r], e.y[r]);
                 if !e.real {
-                    right[(r, i + 1)] = e.x[r].conj();
+                    (right[(r, i + 1)], left[(r, i + 1)]) = (e.x[r].conj(), e.y[r].conj());
                 }
             }
             for c in 0..nc {
@@ -225,6 +230,7 @@ impl ContactBase {
             partner,
             a,
             right,
+            left,
             yg,
             yh,
             sum,
@@ -279,10 +285,11 @@ impl ContactBase {
         self.lambda.len()
     }
 
-    /// Memory held (bytes), mostly the right vectors (N × 2N complex) and the local expansions.
+    /// Memory held (bytes), mostly the right and left vectors (N × 2N complex each) and the
+    /// local expansions.
     pub fn footprint(&self) -> usize {
         let complex = std::mem::size_of::<c64>();
-        let vectors = self.right.nrows() * self.right.ncols() + 4 * self.a.nrows() * self.a.ncols();
+        let vectors = 2 * self.right.nrows() * self.right.ncols() + 4 * self.a.nrows() * self.a.ncols();
         vectors * complex + self.local.get().map_or(0, LocalExpansions::footprint)
     }
 
@@ -319,11 +326,34 @@ impl ContactBase {
 
     /// The roots of the change, checked by the trace identities.
     fn roots(&self, change: &Change) -> Result<(roots::Roots, UpdateStats), ReducedError> {
+        self.roots_from(change, None)
+    }
+
+    /// The roots of the change from the roots `start` of a nearby change (see [`roots::solve`]);
+    /// when those fail the checks, from the poles.
+    fn roots_from(
+        &self,
+        change: &Change,
+        start: Option<&[roots::Root]>,
+    ) -> Result<(roots::Roots, UpdateStats), ReducedError> {
         let local = self.local_sums(change);
-        let (roots, stats) = roots::solve(&self.lambda, &self.partner, &self.a, &change.b, local.as_ref())?;
-        let values: Vec<c64> = roots.roots.iter().map(|r| r.value).collect();
-        self.check_traces(&values, change.dk, change.df)?;
-        Ok((roots, stats))
+        let solve = |start| -> Result<_, ReducedError> {
+            let (roots, stats) = roots::solve(
+                &self.lambda,
+                &self.partner,
+                &self.a,
+                &change.b,
+                local.as_ref(),
+                start,
+            )?;
+            let values: Vec<c64> = roots.roots.iter().map(|r| r.value).collect();
+            self.check_traces(&values, change.dk, change.df)?;
+            Ok((roots, stats))
+        };
+        match start {
+            Some(start) => solve(Some(start)).or_else(|_| solve(None)),
+            None => solve(None),
+        }
     }
 
     /// The local expansions combined for `change`, when built.

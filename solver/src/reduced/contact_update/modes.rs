@@ -209,7 +209,7 @@ pub(super) struct GroupProblem {
 
 /// Roots of one group that coincide with root k share a null space: its dimension (how many
 /// coincide) and root k's rank among them, by which it takes its own vector of the space.
-fn coincident_share(band: &[Root], k: usize) -> (usize, usize) {
+pub(super) fn coincident_share(band: &[Root], k: usize) -> (usize, usize) {
     let (s, group) = (band[k].value, band[k].group);
     let coincident: Vec<usize> = (0..band.len())
         .filter(|&l| {
@@ -223,12 +223,19 @@ fn coincident_share(band: &[Root], k: usize) -> (usize, usize) {
 }
 
 /// The right singular vector of the `rank`-th smallest singular value of `m` at `dimension`
-/// coincident roots (`share`), within its null space (the singular values up to `tol`).
+/// coincident roots (`share`), within its null space (the singular values up to `tol`). For a
+/// root of its own (dimension 1) two steps of inverse iteration give it at a fraction of the
+/// SVD's cost when the vector they find has a residual within `tol`.
 pub(super) fn null_vector(
     m: &Mat<c64>,
     (dimension, rank): (usize, usize),
     tol: f64,
 ) -> Result<Vec<c64>, ReducedError> {
+    if dimension == 1 {
+        if let Some(v) = inverse_iteration(m, tol) {
+            return Ok(v);
+        }
+    }
     let n = m.nrows();
     let mut s = faer::diag::Diag::<c64>::zeros(n);
     let mut v = Mat::<c64>::zeros(n, n);
@@ -271,4 +278,21 @@ pub(super) fn null_vector(
         )));
     }
     Ok((0..n).map(|r| v[(r, order[rank.min(null - 1)])]).collect())
+}
+
+/// A unit vector x with ‖m x‖ ≤ `tol` by two steps of inverse iteration, or None.
+fn inverse_iteration(m: &Mat<c64>, tol: f64) -> Option<Vec<c64>> {
+    let n = m.nrows();
+    // A start with a component along any null vector (not orthogonal to it by accident).
+    let mut x = Mat::<c64>::from_fn(n, 1, |i, _| c64::new(1.0, 0.37 * i as f64 + 0.11));
+    for _ in 0..2 {
+        x = solve_small(m.as_ref(), x.as_ref()).ok()?;
+        let norm = x.norm_l2();
+        if !(norm.is_finite() && norm > 0.0) {
+            return None;
+        }
+        x.col_mut(0).iter_mut().for_each(|v| *v /= norm);
+    }
+    let residual = (m * &x).norm_l2();
+    (residual <= tol).then(|| (0..n).map(|i| x[(i, 0)]).collect())
 }

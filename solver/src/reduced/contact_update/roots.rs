@@ -23,6 +23,7 @@ use crate::reduced::ReducedError;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{evd_cplx, evd_scratch, ComputeEigenvectors};
 use faer::{c64, Accum, Mat, MatRef, Par};
+use rayon::prelude::*;
 
 /// Poles are grouped when their coupling reaches this share of their distance.
 const COUPLING: f64 = 0.3;
@@ -34,6 +35,9 @@ const TOL: f64 = 1e-12;
 /// roots are determined to about the square root of the rounding error only.
 const STAGNATION_TOL: f64 = 1e-7;
 const MAX_SWEEPS: usize = 40;
+/// Rows of the secular function evaluated per parallel task, and groups stepped per task.
+const PARALLEL_ROWS: usize = 128;
+const PARALLEL_GROUPS: usize = 64;
 /// Largest group solved by linearized pencils (O(k³) per root); larger ones take Aberth steps
 /// (O(k c²) per root).
 const PENCIL_MAX: usize = 24;
@@ -53,13 +57,16 @@ struct Group {
 }
 
 /// All roots (one per pole, in no particular order) and what the solve did. `local`: the base's
-/// expansions combined for this change, which serve the points near their poles.
+/// expansions combined for this change, which serve the points near their poles. `start`: the
+/// roots of a nearby change of the same base, from which each group whose poles they cover one
+/// to one starts (the others start from their poles).
 pub fn solve(
     lambda: &[c64],
     partner: &[usize],
     a: &Mat<c64>,
     b: &Mat<c64>,
     local: Option<&LocalSums<'_>>,
+    start: Option<&[Root]>,
 ) -> Result<(Roots, UpdateStats), ReducedError> {
     let np = lambda.len();
     let nc = a.ncols();
@@ -93,8 +100,23 @@ pub fn solve(
     let dot = |i: usize, j: usize| (0..nc).map(|c| b[(i, c)] * a[(j, c)]).sum::<c64>();
     let group_of = groups(lambda, &active, &reach, &dot);
     let (mut solved, mirrored) = split_mirrors(&group_of, &active, partner)?;
+    let mut near: Vec<Vec<c64>> = vec![Vec::new(); if start.is_some() { np } else { 0 }];
+    for r in start.unwrap_or(&[]) {
+        if let Some(v) = near.get_mut(r.pole) {
+            v.push(r.value);
+        }
+    }
     for g in &mut solved {
-        g.roots = g.poles.iter().map(|&i| lambda[i]).collect();
+        let warm: Vec<c64> = g
+            .poles
+            .iter()
+            .flat_map(|&i| near.get(i).into_iter().flatten().copied())
+            .collect();
+        g.roots = if warm.len() == g.poles.len() {
+            warm
+        } else {
+            g.poles.iter().map(|&i| lambda[i]).collect()
+        };
     }
     stats.clusters = group_of.iter().max().map_or(0, |m| m + 1);
     stats.largest_cluster = solved.iter().map(|g| g.poles.len()).max().unwrap_or(0);
@@ -114,28 +136,39 @@ pub fn solve(
         }
         let width = nc * nc;
         let (g0, g1) = secular_sums(lambda, &rows, &solved, &mut sums, local, &mut stats, width);
+        // Each unfinished group's first row, then the groups' steps in parallel.
+        let mut first = vec![usize::MAX; solved.len()];
         let mut r = 0;
-        for g in solved.iter_mut().filter(|g| !g.done) {
-            let rows_of = g.poles.len() + usize::from(uses_centre(g.poles.len()));
-            let at: Vec<Expansion> = (r..r + rows_of)
-                .map(|row| Expansion {
-                    s: rows[row].1,
-                    g0: &g0[row * width..(row + 1) * width],
-                    g1: &g1[row * width..(row + 1) * width],
-                })
-                .collect();
-            r += rows_of;
-            let new = group_roots(g, &at, lambda, a, b)?;
-            let change = g
-                .roots
-                .iter()
-                .zip(&new)
-                .map(|(s, t)| abs(s - t) / abs(*s).max(1.0))
-                .fold(0.0, f64::max);
-            g.roots = new;
-            g.done = change <= TOL || (change <= STAGNATION_TOL && change > 0.5 * g.change);
-            g.change = change;
+        for (gi, g) in solved.iter().enumerate().filter(|(_, g)| !g.done) {
+            first[gi] = r;
+            r += g.poles.len() + usize::from(uses_centre(g.poles.len()));
         }
+        solved
+            .par_iter_mut()
+            .zip(first.par_iter())
+            .with_min_len(PARALLEL_GROUPS)
+            .filter(|(g, _)| !g.done)
+            .try_for_each(|(g, &r)| -> Result<(), ReducedError> {
+                let rows_of = g.poles.len() + usize::from(uses_centre(g.poles.len()));
+                let at: Vec<Expansion> = (r..r + rows_of)
+                    .map(|row| Expansion {
+                        s: rows[row].1,
+                        g0: &g0[row * width..(row + 1) * width],
+                        g1: &g1[row * width..(row + 1) * width],
+                    })
+                    .collect();
+                let new = group_roots(g, &at, lambda, a, b)?;
+                let change = g
+                    .roots
+                    .iter()
+                    .zip(&new)
+                    .map(|(s, t)| abs(s - t) / abs(*s).max(1.0))
+                    .fold(0.0, f64::max);
+                g.roots = new;
+                g.done = change <= TOL || (change <= STAGNATION_TOL && change > 0.5 * g.change);
+                g.change = change;
+                Ok(())
+            })?;
         if solved.iter().all(|g| g.done) {
             break;
         }
@@ -211,17 +244,17 @@ fn secular_sums(
 ) -> (Vec<c64>, Vec<c64>) {
     let zero = c64::new(0.0, 0.0);
     let (mut g0, mut g1) = (vec![zero; rows.len() * width], vec![zero; rows.len() * width]);
-    let mut rest: Vec<usize> = Vec::new();
-    for (r, &(gi, s)) in rows.iter().enumerate() {
-        let span = r * width..(r + 1) * width;
-        let served = local.is_some_and(|l| {
-            let (to0, to1) = (&mut g0[span.clone()], &mut g1[span.clone()]);
-            l.evaluate(lambda, s, &solved[gi].poles, to0, to1)
-        });
-        if !served {
-            rest.push(r);
-        }
-    }
+    // The rows are independent: evaluated in parallel (a few µs each, thousands per sweep).
+    let served: Vec<bool> = g0
+        .par_chunks_mut(width)
+        .zip(g1.par_chunks_mut(width))
+        .zip(rows.par_iter())
+        .with_min_len(PARALLEL_ROWS)
+        .map(|((to0, to1), &(gi, s))| {
+            local.is_some_and(|l| l.evaluate(lambda, s, &solved[gi].poles, to0, to1))
+        })
+        .collect();
+    let rest: Vec<usize> = (0..rows.len()).filter(|&r| !served[r]).collect();
     stats.local_rows += rows.len() - rest.len();
     stats.full_rows += rest.len();
     if !rest.is_empty() {

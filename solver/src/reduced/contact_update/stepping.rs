@@ -1,0 +1,491 @@
+//! The truncated reduced dynamics after a contact update, stepped in the base's modal
+//! coordinates: a new `mu`, `sliding` or `wheel_load` between two communication steps costs an
+//! update, not an eigen-decomposition of the state matrix.
+//!
+//! With the base's eigentriples (λ_i, x_i, y_i), $y_i^H(2\lambda_i M + C)x_i = 1$, the state is
+//! $[q; \dot q] = \sum_i [x_i; \lambda_i x_i]\,\eta_i$ with the modal coordinates
+//! $\eta_i = y_i^H((C + \lambda_i M)q + M\dot q)$, and a force f on the structure drives them as
+//! $\dot\eta_i = \lambda_i\eta_i + y_i^H f$. The change of the contact terms is the force
+//! $-\Delta K q$ with $y_i^H\Delta K q = b_i^T(g q)$ and $g q = \sum_j a_j\eta_j$ (module docs of
+//! [`super`]); the irregularity r pushes as in [`crate::reduced::StateSpace`]. At the changed
+//! point
+//!
+//! $\dot\eta = (\Lambda - B A^T)\,\eta + E\,r$, $E = k_H\,G_y - \mu_{\rm eff}k_H\,H_y$
+//! ($G_y$, $H_y$ the rows $g\bar y_i$, $h\bar y_i$), $\Delta N = -k_H\,A^T\eta + k_H r$:
+//!
+//! a diagonal matrix plus one of rank c. Its eigenvalues are the update's roots. A root s whose
+//! group S has the small problem $sI - T(s)$ with right and left null vectors u, t
+//! ([`super::roots`], [`super::modes`]) has the right vector $v_S = -u$,
+//! $v_i = -b_i^T w/(s - \lambda_i)$, $w = -Z u$, and the left vector $\xi_S = t$,
+//! $\xi_i = -a_i^T\tau/(s - \lambda_i)$, $\tau = (I + G_R(s))^{-T}B_S\,t$.
+//!
+//! The truncation is the dense path's ([`crate::reduced::StateSpace`], `truncate`): the roots
+//! above `basis_hz` (set D) are removed by their spectral projector $P_D = \sum_{k\in D}
+//! v_k\tilde\xi_k$, the left vectors bi-orthonormalized within each cluster of nearly equal
+//! roots, and follow the input statically: $E \leftarrow (I - P_D)E$,
+//! $D \leftarrow k_H I + k_H\,\mathrm{Re}\,A^T A_D^+ E$, $A_D^+ = \sum_{k\in D}v_k\tilde\xi_k/s_k$.
+//! A step of size h applies $\exp(h(\Lambda - BA^T))$ with the input held constant (the
+//! augmented form $[[A, Er],[0, 0]]$) to the state without its removed part by a Taylor series
+//! in substeps short enough that no pole turns by more than [`THETA`] in one, each summed until
+//! two successive terms fall below [`SERIES_TOL`] of the sum; the removed part that rounding
+//! leaves is projected out at the end of the step and whenever the poles have turned by
+//! [`PROJECT_THETA`] since the last projection, so that it grows by at most e^PROJECT_THETA. A
+//! product with the matrix costs O(N c), the projection O(N |D|).
+
+use super::local::LocalSums;
+use super::modes::{coincident_share, null_vector, NULL_TOL};
+use super::roots::{inverse, solve_small, Root};
+use super::{Change, ContactBase};
+use crate::model::Parameters;
+use crate::reduced::spectrum::spectrum_from_values;
+use crate::reduced::{ReducedError, ReducedModel, ReducedSpectrum};
+use faer::linalg::matmul::matmul;
+use faer::{c64, Accum, Mat, MatRef, Par};
+use rayon::prelude::*;
+use std::f64::consts::PI;
+
+/// Largest |λ|·τ of a substep τ (radians).
+const THETA: f64 = 2.0;
+/// The removed part that rounding leaves is projected out once the poles have turned by this
+/// much (radians) since the last projection (it grows by at most e^PROJECT_THETA ≈ 2·10⁴) …
+const PROJECT_THETA: f64 = 10.0;
+/// A substep's series stops when two successive terms are below this share of the sum …
+const SERIES_TOL: f64 = 1e-17;
+/// … within this many terms (|λτ| ≤ 2 needs about 25).
+const MAX_TERMS: usize = 60;
+/// Removed roots closer than this (relative to |s|) are bi-orthonormalized together.
+const CLUSTER_GAP: f64 = 1e-6;
+
+/// The truncated dynamics of one contact update of a base, in the base's modal coordinates η
+/// (both members of each conjugate pair: a real state has $\eta_{\bar i} = \bar\eta_i$). The
+/// series runs on one member of each pair (the "upper" poles), since with
+/// $\eta_{\bar i} = \bar\eta_i$ the contact displacements $A^T\eta = \sum_{upper} w_i\,\mathrm{Re}(a_i\eta_i)$
+/// are real (w_i = 2 for a pair, 1 for a real pole).
+#[derive(Clone, Debug)]
+pub struct ContactDynamics {
+    /// Number of contacts c.
+    contacts: usize,
+    /// The upper poles, the partner of every pole, and per upper pole λ_i, w_i and the rows
+    /// $a_i$, $b_i$ (row-major, c each).
+    upper: Vec<usize>,
+    partner: Vec<usize>,
+    lambda: Vec<c64>,
+    weight: Vec<f64>,
+    a: Vec<c64>,
+    b: Vec<c64>,
+    /// Number of removed roots d, their right vectors (2N × d) and bi-orthonormal left vectors
+    /// (d × 2N), both row-major.
+    removed: usize,
+    removed_right: Vec<c64>,
+    removed_left: Vec<c64>,
+    /// E without its removed part (2N × c).
+    input: Mat<c64>,
+    /// The feedthrough of the outputs (c × c).
+    direct: Mat<f64>,
+    k_h: f64,
+    /// The change (δ_k, δ_f) and its roots, from which a nearby change starts.
+    change: (f64, f64),
+    roots: Vec<Root>,
+    /// Largest |λ| of the base poles and the roots (rad/s), which sets the substeps.
+    radius: f64,
+    spectrum: ReducedSpectrum,
+}
+
+impl ContactBase {
+    /// The truncated dynamics at `point`, a contact update of this base (refused as
+    /// [`ContactBase::eigenvalues`] refuses, or when a removed root has no vectors: a defective
+    /// root above the truncation), with the band's spectrum from the same roots. The roots start
+    /// from those of `previous` (the dynamics of another point of this base) when its change is
+    /// nearer to this one than the base is.
+    pub fn dynamics(
+        &self,
+        model: &ReducedModel,
+        point: &Parameters,
+        previous: Option<&ContactDynamics>,
+    ) -> Result<ContactDynamics, ReducedError> {
+        let change = self.change(model, point)?;
+        let start = previous.filter(|p| {
+            let (dk, df) = p.change;
+            let same_base = p.lambda.len() == self.poles() && p.lambda.first() == self.lambda.first();
+            same_base && (change.dk - dk).abs() + (change.df - df).abs() < change.dk.abs() + change.df.abs()
+        });
+        let (found, _) = self.roots_from(&change, start.map(|p| p.roots.as_slice()))?;
+        let values: Vec<c64> = found.roots.iter().map(|r| r.value).collect();
+        let spectrum = spectrum_from_values(&values, model.band_hz);
+        let cut = 2.0 * PI * model.nominal.basis_hz;
+        let removed: Vec<Root> = found
+            .roots
+            .iter()
+            .copied()
+            .filter(|r| r.value.norm() > cut)
+            .collect();
+        let local = self.local_sums(&change);
+        let (np, nc, d) = (self.poles(), self.a.ncols(), removed.len());
+        // The removed roots' vectors, independent of each other: in parallel.
+        let vectors: Vec<(Vec<c64>, Vec<c64>)> = (0..d)
+            .into_par_iter()
+            .map(|k| {
+                let root = &removed[k];
+                let own = [root.pole];
+                let group: &[usize] = root.group.map_or(&own, |g| &found.groups[g]);
+                let share = coincident_share(&removed, k);
+                self.root_vectors(root.value, group, share, local.as_ref(), &change)
+            })
+            .collect::<Result<_, _>>()?;
+        let right = Mat::<c64>::from_fn(np, d, |i, k| vectors[k].0[i]);
+        let mut left = Mat::<c64>::from_fn(d, np, |k, i| vectors[k].1[i]);
+        biorthonormalize(&removed, &right, &mut left)?;
+        let k_h = crate::contact::contact_stiffness(point);
+        let mu_eff = if point.sliding != 0.0 { point.mu } else { 0.0 };
+        let mut input = Mat::<c64>::from_fn(np, nc, |i, c| {
+            self.yg[(i, c)] * k_h - self.yh[(i, c)] * (mu_eff * k_h)
+        });
+        // ξ̃_k E (d × c) and aᵀv_k (c × d), then Σ_k (aᵀv_k)(ξ̃_k E)/s_k and E − V_D ξ̃ E.
+        let left_input = product(left.as_ref(), input.as_ref());
+        let seen = product(self.a.transpose(), right.as_ref());
+        let direct = Mat::<f64>::from_fn(nc, nc, |o, c| {
+            let statics: c64 = (0..d)
+                .map(|k| seen[(o, k)] * left_input[(k, c)] / removed[k].value)
+                .sum();
+            k_h * (f64::from(u8::from(o == c)) + statics.re)
+        });
+        matmul(
+            input.as_mut(),
+            Accum::Add,
+            right.as_ref(),
+            left_input.as_ref(),
+            c64::new(-1.0, 0.0),
+            Par::Seq,
+        );
+        let radius = self
+            .lambda
+            .iter()
+            .chain(&values)
+            .map(|l| l.norm())
+            .fold(0.0, f64::max);
+        let upper: Vec<usize> = (0..np).filter(|&i| self.partner[i] >= i).collect();
+        let rows_of = |m: &Mat<c64>| {
+            upper
+                .iter()
+                .flat_map(|&i| (0..nc).map(move |c| m[(i, c)]))
+                .collect()
+        };
+        Ok(ContactDynamics {
+            contacts: nc,
+            lambda: upper.iter().map(|&i| self.lambda[i]).collect(),
+            weight: upper
+                .iter()
+                .map(|&i| if self.partner[i] == i { 1.0 } else { 2.0 })
+                .collect(),
+            a: rows_of(&self.a),
+            b: rows_of(&change.b),
+            partner: self.partner.clone(),
+            upper,
+            removed: d,
+            removed_right: (0..np)
+                .flat_map(|i| (0..d).map(move |k| (i, k)))
+                .map(|(i, k)| right[(i, k)])
+                .collect(),
+            removed_left: (0..d)
+                .flat_map(|k| (0..np).map(move |i| (k, i)))
+                .map(|(k, i)| left[(k, i)])
+                .collect(),
+            input,
+            direct,
+            k_h,
+            change: (change.dk, change.df),
+            roots: found.roots,
+            radius,
+            spectrum,
+        })
+    }
+
+    /// The modal coordinates η of the state x = [q; q̇] (module docs).
+    pub fn coordinates(&self, model: &ReducedModel, x: &[f64]) -> Result<Vec<c64>, ReducedError> {
+        let n = self.right.nrows();
+        if x.len() != 2 * n {
+            return Err(ReducedError::Shape(format!(
+                "a state of {} entries for {n} generalized coordinates",
+                x.len()
+            )));
+        }
+        let c = model.point_matrices(&self.key)?.c;
+        let (q, qd) = x.split_at(n);
+        let times = |m: &Mat<f64>, v: &[f64]| -> Vec<f64> {
+            (0..n).map(|i| (0..n).map(|j| m[(i, j)] * v[j]).sum()).collect()
+        };
+        let (mq, mqd, cq) = (times(&model.mass, q), times(&model.mass, qd), times(&c, q));
+        // Yᴴ(Cq + Mq̇) and Yᴴ(Mq) in one product.
+        let rhs = Mat::<c64>::from_fn(n, 2, |r, j| {
+            c64::new(if j == 0 { cq[r] + mqd[r] } else { mq[r] }, 0.0)
+        });
+        let mut out = Mat::<c64>::zeros(self.poles(), 2);
+        matmul(
+            out.as_mut(),
+            Accum::Replace,
+            self.left.adjoint(),
+            rhs.as_ref(),
+            c64::new(1.0, 0.0),
+            Par::Seq,
+        );
+        Ok((0..self.poles())
+            .map(|k| out[(k, 0)] + self.lambda[k] * out[(k, 1)])
+            .collect())
+    }
+
+    /// The state x = [q; q̇] of modal coordinates `eta` (the real part: a real state's
+    /// coordinates come in conjugates).
+    pub fn state(&self, eta: &[c64]) -> Vec<f64> {
+        let n = self.right.nrows();
+        let coords = Mat::<c64>::from_fn(eta.len(), 2, |k, j| {
+            if j == 0 {
+                eta[k]
+            } else {
+                eta[k] * self.lambda[k]
+            }
+        });
+        let mut out = Mat::<c64>::zeros(n, 2);
+        matmul(
+            out.as_mut(),
+            Accum::Replace,
+            self.right.as_ref(),
+            coords.as_ref(),
+            c64::new(1.0, 0.0),
+            Par::Seq,
+        );
+        (0..2 * n).map(|r| out[(r % n, r / n)].re).collect()
+    }
+
+    /// Right and left vectors of the changed problem at root `s` of `group` (module docs),
+    /// each 2N coefficients over the base's modes.
+    fn root_vectors(
+        &self,
+        s: c64,
+        group: &[usize],
+        share: (usize, usize),
+        local: Option<&LocalSums<'_>>,
+        change: &Change,
+    ) -> Result<(Vec<c64>, Vec<c64>), ReducedError> {
+        let (np, nc, k) = (self.poles(), self.a.ncols(), group.len());
+        let zero = c64::new(0.0, 0.0);
+        let problem = self.group_problem(s, group, local, change)?;
+        let u = null_vector(&problem.small, share, NULL_TOL * s.norm())?;
+        let t = null_vector(&problem.small.transpose().to_owned(), share, NULL_TOL * s.norm())?;
+        let w: Vec<c64> = (0..nc)
+            .map(|c| -(0..k).map(|l| problem.z[(c, l)] * u[l]).sum::<c64>())
+            .collect();
+        let b_s = Mat::<c64>::from_fn(nc, k, |c, l| change.b[(group[l], c)]);
+        let z_left = solve_small(problem.ig.transpose().to_owned().as_ref(), b_s.as_ref())?;
+        let tau: Vec<c64> = (0..nc)
+            .map(|c| (0..k).map(|l| z_left[(c, l)] * t[l]).sum::<c64>())
+            .collect();
+        let (mut v, mut xi) = (vec![zero; np], vec![zero; np]);
+        for i in 0..np {
+            if let Some(j) = group.iter().position(|&p| p == i) {
+                (v[i], xi[i]) = (-u[j], t[j]);
+                continue;
+            }
+            let d = s - self.lambda[i];
+            let bw: c64 = (0..nc).map(|c| change.b[(i, c)] * w[c]).sum();
+            let at: c64 = (0..nc).map(|c| self.a[(i, c)] * tau[c]).sum();
+            if d != zero {
+                (v[i], xi[i]) = (-bw / d, -at / d);
+            } else if bw != zero || at != zero {
+                return Err(ReducedError::Eigen(format!(
+                    "contact update: the root {s:.6e} coincides with a pole outside its group"
+                )));
+            }
+        }
+        Ok((v, xi))
+    }
+}
+
+/// The product of two complex matrices.
+fn product(a: MatRef<'_, c64>, b: MatRef<'_, c64>) -> Mat<c64> {
+    let mut out = Mat::<c64>::zeros(a.nrows(), b.ncols());
+    matmul(out.as_mut(), Accum::Replace, a, b, c64::new(1.0, 0.0), Par::Seq);
+    out
+}
+
+/// Scales the left vectors (rows of `left`) of the removed roots so that ξ̃_k v_l = δ_kl within
+/// each cluster of nearly equal roots (between clusters it holds by the distinct eigenvalues).
+fn biorthonormalize(removed: &[Root], right: &Mat<c64>, left: &mut Mat<c64>) -> Result<(), ReducedError> {
+    let np = right.nrows();
+    let mut cluster_of: Vec<usize> = (0..removed.len()).collect();
+    for k in 0..removed.len() {
+        for l in 0..k {
+            let (s, t) = (removed[k].value, removed[l].value);
+            let same_group = removed[k].group.is_some() && removed[k].group == removed[l].group;
+            if same_group || (s - t).norm() <= CLUSTER_GAP * s.norm() {
+                let (from, to) = (cluster_of[k].max(cluster_of[l]), cluster_of[k].min(cluster_of[l]));
+                cluster_of
+                    .iter_mut()
+                    .filter(|c| **c == from)
+                    .for_each(|c| *c = to);
+            }
+        }
+    }
+    let mut done = vec![false; removed.len()];
+    for k in 0..removed.len() {
+        if done[k] {
+            continue;
+        }
+        let members: Vec<usize> = (k..removed.len())
+            .filter(|&l| cluster_of[l] == cluster_of[k])
+            .collect();
+        let rows = Mat::<c64>::from_fn(members.len(), np, |p, i| left[(members[p], i)]);
+        let cols = Mat::<c64>::from_fn(np, members.len(), |i, q| right[(i, members[q])]);
+        let gram = product(rows.as_ref(), cols.as_ref());
+        let inv = inverse(gram.as_ref()).map_err(|_| {
+            ReducedError::Eigen(format!(
+                "contact update: the removed roots near {:.6e} are defective",
+                removed[k].value
+            ))
+        })?;
+        let scaled = product(inv.as_ref(), rows.as_ref());
+        for (p, &m) in members.iter().enumerate() {
+            for i in 0..np {
+                left[(m, i)] = scaled[(p, i)];
+            }
+            done[m] = true;
+        }
+    }
+    if (0..removed.len())
+        .any(|k| (0..np).any(|i| !(left[(k, i)].re.is_finite() && left[(k, i)].im.is_finite())))
+    {
+        return Err(ReducedError::Eigen(
+            "contact update: the removed roots' vectors are not finite".into(),
+        ));
+    }
+    Ok(())
+}
+
+impl ContactDynamics {
+    /// The band's spectrum at the point.
+    pub fn spectrum(&self) -> &ReducedSpectrum {
+        &self.spectrum
+    }
+
+    /// Number of roots removed by the truncation.
+    pub fn removed(&self) -> usize {
+        self.removed
+    }
+
+    /// Removes the part of `eta` in the span of the removed roots.
+    pub fn project(&self, eta: &mut [c64]) {
+        let (np, d) = (eta.len(), self.removed);
+        if d == 0 {
+            return;
+        }
+        let coords: Vec<c64> = self
+            .removed_left
+            .chunks_exact(np)
+            .map(|row| row.iter().zip(eta.iter()).map(|(l, e)| l * e).sum())
+            .collect();
+        for (e, row) in eta.iter_mut().zip(self.removed_right.chunks_exact(d)) {
+            *e -= row.iter().zip(&coords).map(|(r, c)| r * c).sum::<c64>();
+        }
+    }
+
+    /// The contact displacements $A^T\eta$ (real) of the upper coordinates `v`.
+    fn seen(&self, v: &[c64]) -> Vec<f64> {
+        let nc = self.contacts;
+        let mut seen = vec![0.0; nc];
+        for ((row, vi), w) in self.a.chunks_exact(nc).zip(v).zip(&self.weight) {
+            for (s, a) in seen.iter_mut().zip(row) {
+                *s += w * (a.re * vi.re - a.im * vi.im);
+            }
+        }
+        seen
+    }
+
+    /// `out` = (Λ − B Aᵀ) v on the upper coordinates.
+    fn apply(&self, v: &[c64], out: &mut [c64]) {
+        let nc = self.contacts;
+        let seen = self.seen(v);
+        for (((o, row), vi), l) in out
+            .iter_mut()
+            .zip(self.b.chunks_exact(nc))
+            .zip(v)
+            .zip(&self.lambda)
+        {
+            let coupled: c64 = row.iter().zip(&seen).map(|(b, s)| b * s).sum();
+            *o = l * vi - coupled;
+        }
+    }
+
+    /// The full coordinates from the upper ones.
+    fn expand(&self, half: &[c64], full: &mut [c64]) {
+        for (&i, h) in self.upper.iter().zip(half) {
+            full[i] = *h;
+            full[self.partner[i]] = h.conj();
+        }
+    }
+
+    /// One step of size `h` (s) with the inputs `r` (m) held constant. Returns false, and keeps
+    /// `eta`, when the new state would not be finite.
+    pub fn step(&self, eta: &mut [c64], r: &[f64], h: f64) -> bool {
+        let zero = c64::new(0.0, 0.0);
+        let nu = self.upper.len();
+        let force: Vec<c64> = self
+            .upper
+            .iter()
+            .map(|&i| r.iter().enumerate().map(|(c, rc)| self.input[(i, c)] * rc).sum())
+            .collect();
+        let substeps = (h * self.radius / THETA).ceil().max(1.0) as usize;
+        let tau = h / substeps as f64;
+        let mut full = eta.to_vec();
+        self.project(&mut full);
+        let mut state: Vec<c64> = self.upper.iter().map(|&i| full[i]).collect();
+        let (mut term, mut next) = (vec![zero; nu], vec![zero; nu]);
+        let norm = |v: &[c64]| v.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt();
+        let mut turned = 0.0;
+        for substep in 0..substeps {
+            self.apply(&state, &mut next);
+            for i in 0..nu {
+                term[i] = (next[i] + force[i]) * tau;
+            }
+            let mut sum: Vec<c64> = state.iter().zip(&term).map(|(s, t)| s + t).collect();
+            let mut last = norm(&term);
+            let scale = norm(&state).max(last);
+            for k in 2..=MAX_TERMS {
+                self.apply(&term, &mut next);
+                let factor = tau / k as f64;
+                for i in 0..nu {
+                    term[i] = next[i] * factor;
+                    sum[i] += term[i];
+                }
+                let size = norm(&term);
+                if size + last <= SERIES_TOL * scale {
+                    break;
+                }
+                last = size;
+            }
+            state = sum;
+            turned += tau * self.radius;
+            if turned >= PROJECT_THETA || substep + 1 == substeps {
+                self.expand(&state, &mut full);
+                self.project(&mut full);
+                state = self.upper.iter().map(|&i| full[i]).collect();
+                turned = 0.0;
+            }
+        }
+        if full.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
+            return false;
+        }
+        eta.copy_from_slice(&full);
+        true
+    }
+
+    /// Contact force fluctuations ΔN (N) at the state `eta` and inputs `r`.
+    pub fn outputs(&self, eta: &[c64], r: &[f64]) -> Vec<f64> {
+        let half: Vec<c64> = self.upper.iter().map(|&i| eta[i]).collect();
+        let seen = self.seen(&half);
+        (0..self.contacts)
+            .map(|o| {
+                let direct: f64 = r.iter().enumerate().map(|(c, rc)| self.direct[(o, c)] * rc).sum();
+                direct - self.k_h * seen[o]
+            })
+            .collect()
+    }
+}
