@@ -212,19 +212,35 @@ fn near_poles(lambda: &[c64], j: usize) -> (Vec<usize>, f64) {
 /// products $P_i = a_i b_i^T$ of every pole for the direct terms.
 pub struct LocalSums<'a> {
     expansions: &'a LocalExpansions,
-    moments: Vec<c64>,
+    moments: Moments<'a>,
     products: Vec<c64>,
+}
+
+/// The combined moments, or one part's moments and its factor when the other part's factor is
+/// zero (a change of μ alone, or of the contact stiffness without friction): then nothing is
+/// combined per change.
+enum Moments<'a> {
+    Combined(Vec<c64>),
+    Scaled(&'a [c64], f64),
 }
 
 impl<'a> LocalSums<'a> {
     pub fn new(expansions: &'a LocalExpansions, a: &Mat<c64>, b: &Mat<c64>, dk: f64, df: f64) -> Self {
         let nc = expansions.nc;
-        let moments = expansions
-            .moments_g
-            .iter()
-            .zip(&expansions.moments_h)
-            .map(|(g, h)| g * dk - h * df)
-            .collect();
+        let moments = if dk == 0.0 {
+            Moments::Scaled(&expansions.moments_h, -df)
+        } else if df == 0.0 {
+            Moments::Scaled(&expansions.moments_g, dk)
+        } else {
+            Moments::Combined(
+                expansions
+                    .moments_g
+                    .iter()
+                    .zip(&expansions.moments_h)
+                    .map(|(g, h)| g * dk - h * df)
+                    .collect(),
+            )
+        };
         let products = (0..a.nrows())
             .flat_map(|i| (0..nc * nc).map(move |pq| (i, pq)))
             .map(|(i, pq)| a[(i, pq / nc)] * b[(i, pq % nc)])
@@ -263,15 +279,19 @@ impl<'a> LocalSums<'a> {
         let fix = |v: c64| if mirrored { v.conj() } else { v };
         // Horner in x = λ_j − s: G = Σ T_m x^m, G' = −Σ m T_m x^{m−1}.
         let x = lambda[j] - s;
-        let moments = &self.moments[slot * ORDER * width..(slot + 1) * ORDER * width];
+        let (all, factor) = match &self.moments {
+            Moments::Combined(m) => (m.as_slice(), 1.0),
+            Moments::Scaled(m, f) => (*m, *f),
+        };
+        let moments = &all[slot * ORDER * width..(slot + 1) * ORDER * width];
         for pq in 0..width {
             let (mut value, mut slope) = (c64::new(0.0, 0.0), c64::new(0.0, 0.0));
             for m in (0..ORDER).rev() {
                 slope = slope * x + value;
                 value = value * x + fix(moments[m * width + pq]);
             }
-            g0[pq] = value;
-            g1[pq] = -slope;
+            g0[pq] = value * factor;
+            g1[pq] = -slope * factor;
         }
         let mut direct = |i: usize, sign: f64| {
             let d = reciprocal(s - lambda[i]);

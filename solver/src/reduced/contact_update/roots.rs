@@ -31,6 +31,8 @@ const COUPLING: f64 = 0.3;
 const DEFLATE: f64 = 1e-14;
 /// Relative change (of max(|s|, 1 rad/s)) below which a root has converged …
 const TOL: f64 = 1e-12;
+/// … or at which it has when the next change that quadratic convergence predicts is below this …
+const PREDICTED_TOL: f64 = 1e-14;
 /// … or below which it has when it no longer shrinks: near a coalescence (a defective pair) the
 /// roots are determined to about the square root of the rounding error only.
 const STAGNATION_TOL: f64 = 1e-7;
@@ -165,7 +167,16 @@ pub fn solve(
                     .map(|(s, t)| abs(s - t) / abs(*s).max(1.0))
                     .fold(0.0, f64::max);
                 g.roots = new;
-                g.done = change <= TOL || (change <= STAGNATION_TOL && change > 0.5 * g.change);
+                // Newton's method converges quadratically: from this change and the last, the
+                // next would be about change³/last², which, far below TOL, is the error left.
+                let predicted = if g.change.is_finite() && change < g.change {
+                    change.powi(3) / (g.change * g.change)
+                } else {
+                    f64::INFINITY
+                };
+                g.done = change <= TOL
+                    || predicted <= PREDICTED_TOL
+                    || (change <= STAGNATION_TOL && change > 0.5 * g.change);
                 g.change = change;
                 Ok(())
             })?;
