@@ -350,7 +350,7 @@ impl Simulator {
             let Held::Base(eta) = &mut self.held else {
                 return Err(ReducedError::Eigen("an update without base coordinates".into()));
             };
-            return Ok(updated.dynamics.step(eta, r, h));
+            return updated.dynamics.step(eta, r, h);
         }
         let Some(current) = self.current.as_mut() else {
             return Err(ReducedError::Eigen("not prepared".into()));

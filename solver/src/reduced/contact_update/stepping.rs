@@ -26,11 +26,12 @@
 //! $D \leftarrow k_H I + k_H\,\mathrm{Re}\,A^T A_D^+ E$, $A_D^+ = \sum_{k\in D}v_k\tilde\xi_k/s_k$.
 //! A step of size h applies $\exp(h(\Lambda - BA^T))$ with the input held constant (the
 //! augmented form $[[A, Er],[0, 0]]$) to the state without its removed part by a Taylor series
-//! in substeps short enough that no pole turns by more than [`THETA`] in one, each summed until
-//! two successive terms fall below [`SERIES_TOL`] of the sum; the removed part that rounding
-//! leaves is projected out at the end of the step and whenever the poles have turned by
-//! [`PROJECT_THETA`] since the last projection, so that it grows by at most e^PROJECT_THETA. A
-//! product with the matrix costs O(N c), the projection O(N |D|).
+//! in substeps short enough that no retained root turns by more than [`THETA`] in one (the
+//! state lies in their span), each summed until two successive terms fall below
+//! [`SERIES_TOL`] of the sum; the removed part that rounding leaves is projected out at the end
+//! of the step and before any pole could turn by more than [`PROJECT_THETA`] since the last
+//! projection, so that it grows by at most e^PROJECT_THETA. A product with the matrix costs
+//! O(N c), the projection O(N |D|).
 
 use super::local::LocalSums;
 use super::modes::{coincident_share, null_vector, NULL_TOL};
@@ -44,10 +45,10 @@ use faer::{c64, Accum, Mat, MatRef, Par};
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
-/// Largest |λ|·τ of a substep τ (radians).
+/// Largest |s|·τ of a retained root in a substep τ (radians).
 const THETA: f64 = 2.0;
-/// The removed part that rounding leaves is projected out once the poles have turned by this
-/// much (radians) since the last projection (it grows by at most e^PROJECT_THETA ≈ 2·10⁴) …
+/// The removed part that rounding leaves is projected out before any pole could turn by more
+/// than this (radians) since the last projection (it grows by at most e^PROJECT_THETA ≈ 2·10⁴) …
 const PROJECT_THETA: f64 = 10.0;
 /// A substep's series stops when two successive terms are below this share of the sum …
 const SERIES_TOL: f64 = 1e-17;
@@ -86,7 +87,9 @@ pub struct ContactDynamics {
     /// The change (δ_k, δ_f) and its roots, from which a nearby change starts.
     change: (f64, f64),
     roots: Vec<Root>,
-    /// Largest |λ| of the base poles and the roots (rad/s), which sets the substeps.
+    /// Largest |s| of the retained roots, which sets the substeps, and largest |λ| of the base
+    /// poles and all roots, by which the rounding in the removed part may grow (rad/s).
+    retained_radius: f64,
     radius: f64,
     spectrum: ReducedSpectrum,
 }
@@ -163,6 +166,11 @@ impl ContactBase {
             .chain(&values)
             .map(|l| l.norm())
             .fold(0.0, f64::max);
+        let retained_radius = values
+            .iter()
+            .map(|l| l.norm())
+            .filter(|&m| m <= cut)
+            .fold(0.0, f64::max);
         let upper: Vec<usize> = (0..np).filter(|&i| self.partner[i] >= i).collect();
         let rows_of = |m: &Mat<c64>| {
             upper
@@ -195,6 +203,7 @@ impl ContactBase {
             k_h,
             change: (change.dk, change.df),
             roots: found.roots,
+            retained_radius,
             radius,
             spectrum,
         })
@@ -423,22 +432,46 @@ impl ContactDynamics {
     }
 
     /// One step of size `h` (s) with the inputs `r` (m) held constant. Returns false, and keeps
-    /// `eta`, when the new state would not be finite.
-    pub fn step(&self, eta: &mut [c64], r: &[f64], h: f64) -> bool {
-        let zero = c64::new(0.0, 0.0);
-        let nu = self.upper.len();
+    /// `eta`, when the new state would not be finite; an error when the series does not converge
+    /// even in short substeps.
+    pub fn step(&self, eta: &mut [c64], r: &[f64], h: f64) -> Result<bool, ReducedError> {
         let force: Vec<c64> = self
             .upper
             .iter()
             .map(|&i| r.iter().enumerate().map(|(c, rc)| self.input[(i, c)] * rc).sum())
             .collect();
-        let substeps = (h * self.radius / THETA).ceil().max(1.0) as usize;
+        // The retained roots set the substeps; the removed ones, whose rounding grows by up to
+        // e^(τ|s|) in a substep τ, at most PROJECT_THETA between projections.
+        let by_retained = (h * self.retained_radius / THETA).ceil();
+        let by_removed = (h * self.radius / PROJECT_THETA).ceil();
+        let substeps = by_retained.max(by_removed).max(1.0) as usize;
+        for refine in [1, 4, 16] {
+            if let Some(next) = self.series_steps(eta, &force, h, substeps * refine) {
+                if next.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
+                    return Ok(false);
+                }
+                eta.copy_from_slice(&next);
+                return Ok(true);
+            }
+        }
+        Err(ReducedError::Eigen(format!(
+            "the step of {h:e} s: the Taylor series of the contact update's dynamics did not converge in {} substeps",
+            16 * substeps
+        )))
+    }
+
+    /// `eta` advanced over `h` in `substeps` Taylor substeps with the (upper) forcing `force`, or
+    /// None when a substep's series does not converge within [`MAX_TERMS`].
+    fn series_steps(&self, eta: &[c64], force: &[c64], h: f64, substeps: usize) -> Option<Vec<c64>> {
+        let zero = c64::new(0.0, 0.0);
+        let nu = self.upper.len();
         let tau = h / substeps as f64;
         let mut full = eta.to_vec();
         self.project(&mut full);
         let mut state: Vec<c64> = self.upper.iter().map(|&i| full[i]).collect();
         let (mut term, mut next) = (vec![zero; nu], vec![zero; nu]);
         let norm = |v: &[c64]| v.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt();
+        let turn = tau * self.radius;
         let mut turned = 0.0;
         for substep in 0..substeps {
             self.apply(&state, &mut next);
@@ -448,6 +481,7 @@ impl ContactDynamics {
             let mut sum: Vec<c64> = state.iter().zip(&term).map(|(s, t)| s + t).collect();
             let mut last = norm(&term);
             let scale = norm(&state).max(last);
+            let mut converged = false;
             for k in 2..=MAX_TERMS {
                 self.apply(&term, &mut next);
                 let factor = tau / k as f64;
@@ -457,24 +491,24 @@ impl ContactDynamics {
                 }
                 let size = norm(&term);
                 if size + last <= SERIES_TOL * scale {
+                    converged = true;
                     break;
                 }
                 last = size;
             }
+            if !converged {
+                return None;
+            }
             state = sum;
-            turned += tau * self.radius;
-            if turned >= PROJECT_THETA || substep + 1 == substeps {
+            turned += turn;
+            if turned + turn > PROJECT_THETA || substep + 1 == substeps {
                 self.expand(&state, &mut full);
                 self.project(&mut full);
                 state = self.upper.iter().map(|&i| full[i]).collect();
                 turned = 0.0;
             }
         }
-        if full.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
-            return false;
-        }
-        eta.copy_from_slice(&full);
-        true
+        Some(full)
     }
 
     /// Contact force fluctuations ΔN (N) at the state `eta` and inputs `r`.
