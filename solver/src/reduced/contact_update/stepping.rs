@@ -109,7 +109,8 @@ impl ContactBase {
         let change = self.change(model, point)?;
         let start = previous.filter(|p| {
             let (dk, df) = p.change;
-            let same_base = p.lambda.len() == self.poles() && p.lambda.first() == self.lambda.first();
+            let same_base = p.partner.len() == self.poles()
+                && p.upper.first().map(|&i| self.lambda[i]) == p.lambda.first().copied();
             same_base && (change.dk - dk).abs() + (change.df - df).abs() < change.dk.abs() + change.df.abs()
         });
         let (found, _) = self.roots_from(&change, start.map(|p| p.roots.as_slice()))?;
