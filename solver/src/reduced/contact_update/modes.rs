@@ -17,15 +17,14 @@
 //! refuses the update, and the caller solves the point in full.
 
 use super::local::LocalSums;
-use super::roots::{solve_small, Root};
+use super::roots::{product, solve_small, Root};
 use super::{Change, ContactBase};
 use crate::model::Parameters;
 use crate::reduced::{ReducedError, ReducedModel};
 use crate::stability::QepEigen;
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::linalg::matmul::matmul;
 use faer::linalg::svd::{svd, svd_scratch, ComputeSvdVectors};
-use faer::{c64, Accum, Col, Mat, Par};
+use faer::{c64, Col, Mat, Par};
 use std::cmp::Ordering;
 use std::f64::consts::PI;
 
@@ -97,15 +96,7 @@ impl ContactBase {
                 }
             }
         }
-        let mut x = Mat::<c64>::zeros(self.right.nrows(), band.len());
-        matmul(
-            x.as_mut(),
-            Accum::Replace,
-            self.right.as_ref(),
-            coefficients.as_ref(),
-            c64::new(1.0, 0.0),
-            Par::Seq,
-        );
+        let x = product(self.right.as_ref(), coefficients.as_ref());
         let n = x.nrows();
         let modes = band
             .iter()

@@ -694,7 +694,8 @@ pub fn solve_small(a: MatRef<'_, c64>, rhs: MatRef<'_, c64>) -> Result<Mat<c64>,
 }
 
 /// A B on this thread.
-fn product(a: MatRef<'_, c64>, b: MatRef<'_, c64>) -> Mat<c64> {
+/// The product of two complex matrices.
+pub(super) fn product(a: MatRef<'_, c64>, b: MatRef<'_, c64>) -> Mat<c64> {
     let mut out = Mat::<c64>::zeros(a.nrows(), b.ncols());
     faer::linalg::matmul::matmul(out.as_mut(), Accum::Replace, a, b, c64::new(1.0, 0.0), Par::Seq);
     out

@@ -35,13 +35,13 @@
 
 use super::local::LocalSums;
 use super::modes::{coincident_share, null_vector, NULL_TOL};
-use super::roots::{inverse, solve_small, Root};
+use super::roots::{inverse, product, solve_small, Root};
 use super::{Change, ContactBase};
 use crate::model::Parameters;
 use crate::reduced::spectrum::spectrum_from_values;
 use crate::reduced::{ReducedError, ReducedModel, ReducedSpectrum};
 use faer::linalg::matmul::matmul;
-use faer::{c64, Accum, Mat, MatRef, Par};
+use faer::{c64, Accum, Mat, Par};
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
@@ -153,14 +153,7 @@ impl ContactBase {
                 .sum();
             k_h * (f64::from(u8::from(o == c)) + statics.re)
         });
-        matmul(
-            input.as_mut(),
-            Accum::Add,
-            right.as_ref(),
-            left_input.as_ref(),
-            c64::new(-1.0, 0.0),
-            Par::Seq,
-        );
+        input -= product(right.as_ref(), left_input.as_ref());
         let radius = self
             .lambda
             .iter()
@@ -254,15 +247,7 @@ impl ContactBase {
                 eta[k] * self.lambda[k]
             }
         });
-        let mut out = Mat::<c64>::zeros(n, 2);
-        matmul(
-            out.as_mut(),
-            Accum::Replace,
-            self.right.as_ref(),
-            coords.as_ref(),
-            c64::new(1.0, 0.0),
-            Par::Seq,
-        );
+        let out = product(self.right.as_ref(), coords.as_ref());
         (0..2 * n).map(|r| out[(r % n, r / n)].re).collect()
     }
 
@@ -308,13 +293,6 @@ impl ContactBase {
         }
         Ok((v, xi))
     }
-}
-
-/// The product of two complex matrices.
-fn product(a: MatRef<'_, c64>, b: MatRef<'_, c64>) -> Mat<c64> {
-    let mut out = Mat::<c64>::zeros(a.nrows(), b.ncols());
-    matmul(out.as_mut(), Accum::Replace, a, b, c64::new(1.0, 0.0), Par::Seq);
-    out
 }
 
 /// Scales the left vectors (rows of `left`) of the removed roots so that ξ̃_k v_l = δ_kl within
