@@ -61,12 +61,49 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / a.abs().max(b.abs())
 }
 
+/// `a` and `b` hold the same keys, strings and counts, and numbers within 1e-9 relative: the
+/// FMU's contact updates start from the previous point's roots, so a point's result depends on
+/// the points its instance saw before (the optimizer's threads share the points out differently
+/// from run to run) at the level of the roots' convergence, about 1e-12. The stop reason quotes
+/// numbers: its words are compared.
+fn assert_same_result(a: &serde_json::Value, b: &serde_json::Value, at: &str) {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            assert_eq!(
+                x.keys().collect::<Vec<_>>(),
+                y.keys().collect::<Vec<_>>(),
+                "keys at {at}"
+            );
+            for (k, v) in x {
+                assert_same_result(v, &y[k], &format!("{at}/{k}"));
+            }
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            assert_eq!(x.len(), y.len(), "length at {at}");
+            for (i, (u, v)) in x.iter().zip(y).enumerate() {
+                assert_same_result(u, v, &format!("{at}/{i}"));
+            }
+        }
+        (Value::Number(_), Value::Number(_)) => {
+            let (u, v) = (f(a), f(b));
+            assert!(u == v || rel(u, v) <= 1e-9, "{at}: {u} vs {v}");
+        }
+        (Value::String(x), Value::String(y)) if at.ends_with("stop_reason") => {
+            let words = |s: &str| s.split(" (").next().unwrap_or("").to_string();
+            assert_eq!(words(x), words(y), "{at}");
+        }
+        _ => assert_eq!(a, b, "{at}"),
+    }
+}
+
 fn f(v: &serde_json::Value) -> f64 {
     v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
 }
 
 /// (c), (d): through the FMU the optimization improves the objective and ends where the reduced
-/// model's own (analytic sensitivities, every mode) ends, for FMI 2 and FMI 3 alike.
+/// model's own (analytic sensitivities, every mode) ends, for FMI 2 and FMI 3 alike (to 1e-9:
+/// see [`assert_same_result`]).
 ///
 /// On this problem the worst case falls monotonically towards one vertex of the box (fasteners
 /// soft, damping high), and both runs stop on that vertex. The design values are the bounds to
@@ -92,7 +129,7 @@ fn fmu_optimum_matches_the_reduced_model_and_both_fmi_versions_agree() {
         &problem,
         "--no-full-check",
     ]);
-    assert_eq!(a, b, "FMI 2 and FMI 3 give the same result");
+    assert_same_result(&a, &b, "");
     let (f0, f1) = (f(&a["initial"]["objective"]), f(&a["optimum"]["objective"]));
     eprintln!(
         "FMU: {f0} -> {f1} in {} evaluations; reduced: {} -> {} in {} evaluations",
