@@ -326,26 +326,20 @@ impl ContactBase {
 
     /// The roots of the change, checked by the trace identities.
     fn roots(&self, change: &Change) -> Result<(roots::Roots, UpdateStats), ReducedError> {
-        self.roots_from(change, None)
+        self.roots_from(change, self.local_sums(change).as_ref(), None)
     }
 
-    /// The roots of the change from the roots `start` of a nearby change (see [`roots::solve`]);
-    /// when those fail the checks, from the poles.
+    /// The roots of the change with its local sums `local` (see [`ContactBase::local_sums`]),
+    /// from the roots `start` of a nearby change (see [`roots::solve`]); when those fail the
+    /// checks, from the poles.
     fn roots_from(
         &self,
         change: &Change,
+        local: Option<&LocalSums<'_>>,
         start: Option<&[roots::Root]>,
     ) -> Result<(roots::Roots, UpdateStats), ReducedError> {
-        let local = self.local_sums(change);
         let solve = |start| -> Result<_, ReducedError> {
-            let (roots, stats) = roots::solve(
-                &self.lambda,
-                &self.partner,
-                &self.a,
-                &change.b,
-                local.as_ref(),
-                start,
-            )?;
+            let (roots, stats) = roots::solve(&self.lambda, &self.partner, &self.a, &change.b, local, start)?;
             let values: Vec<c64> = roots.roots.iter().map(|r| r.value).collect();
             self.check_traces(&values, change.dk, change.df)?;
             Ok((roots, stats))

@@ -54,7 +54,8 @@ impl ContactBase {
         point: &Parameters,
     ) -> Result<SolvedModes, ReducedError> {
         let change = self.change(model, point)?;
-        let (found, _) = self.roots(&change)?;
+        let local = self.local_sums(&change);
+        let (found, _) = self.roots_from(&change, local.as_ref(), None)?;
         let all: Vec<c64> = found.roots.iter().map(|r| r.value).collect();
         let band: Vec<Root> = found
             .roots
@@ -65,7 +66,6 @@ impl ContactBase {
                 r.value.im > 0.0 && f >= model.band_hz[0] && f <= model.band_hz[1]
             })
             .collect();
-        let local = self.local_sums(&change);
         let (np, nc) = (self.poles(), self.a.ncols());
         let mut coefficients = Mat::<c64>::zeros(np, band.len());
         let mut shares = Vec::with_capacity(band.len());

@@ -113,7 +113,8 @@ impl ContactBase {
                 && p.upper.first().map(|&i| self.lambda[i]) == p.lambda.first().copied();
             same_base && (change.dk - dk).abs() + (change.df - df).abs() < change.dk.abs() + change.df.abs()
         });
-        let (found, _) = self.roots_from(&change, start.map(|p| p.roots.as_slice()))?;
+        let local = self.local_sums(&change);
+        let (found, _) = self.roots_from(&change, local.as_ref(), start.map(|p| p.roots.as_slice()))?;
         let values: Vec<c64> = found.roots.iter().map(|r| r.value).collect();
         let spectrum = spectrum_from_values(&values, model.band_hz);
         let cut = 2.0 * PI * model.nominal.basis_hz;
@@ -123,7 +124,6 @@ impl ContactBase {
             .copied()
             .filter(|r| r.value.norm() > cut)
             .collect();
-        let local = self.local_sums(&change);
         let (np, nc, d) = (self.poles(), self.a.ncols(), removed.len());
         // The removed roots' vectors, independent of each other: in parallel.
         let vectors: Vec<(Vec<c64>, Vec<c64>)> = (0..d)
