@@ -64,13 +64,21 @@ fn main() {
         t += h;
     }
     let changing = s.elapsed() / changes;
-    // Constant inputs again, now at a point reached by an update.
-    let s = Instant::now();
-    for _ in 0..steps {
+    // Constant inputs again, now at a point reached by an update: the first steps by the
+    // update's Taylor series, one of them also builds the update's modal form, the rest step in it.
+    let held = steps as usize;
+    let mut each = Vec::with_capacity(held);
+    for _ in 0..held {
+        let s = Instant::now();
         assert_eq!(inst.do_step(t, h), 0);
+        each.push(s.elapsed());
         t += h;
     }
-    let constant_update = s.elapsed() / steps;
+    let build = (0..held).max_by_key(|&k| each[k]).unwrap_or(0);
+    let mean = |r: &[std::time::Duration]| r.iter().sum::<std::time::Duration>() / r.len().max(1) as u32;
+    let before_build = mean(&each[..build]);
+    let after_build = mean(&each[(build + 1).min(held)..]);
+    let constant_update = mean(&each);
     // A master that returns to a few points (dry and wet patches): μ alternates between two
     // values seen once before.
     for mu in [0.5, 0.6] {
@@ -92,7 +100,13 @@ fn main() {
     println!("DoStep, constant inputs: {constant:?}");
     println!("DoStep, first change of mu (builds the base of the updates): {first_change:?}");
     println!("DoStep, mu new every step: {changing:?}");
-    println!("DoStep, constant inputs at an updated point: {constant_update:?}");
+    println!(
+        "DoStep, constant inputs at an updated point: {before_build:?} (first {build} steps), \
+         {:?} (step {}, the slowest), {after_build:?} (the {} after it), {constant_update:?} (mean of {steps})",
+        each[build],
+        build + 1,
+        held - build - 1
+    );
     println!("DoStep, mu alternating between two values seen before: {alternating:?}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -4,21 +4,49 @@
 //! same truncated dynamics.
 
 use wheelrail_fmu::synthetic::reduced_model_of_size;
-use wheelrail_solver::reduced::Simulator;
+use wheelrail_solver::model::Parameters;
+use wheelrail_solver::reduced::{ReducedModel, Simulator};
 
-#[test]
-fn contact_updates_step_the_truncated_dynamics_of_the_full_preparation() {
+/// The synthetic model of 40 coordinates truncated at 1 kHz (its modes run from 40 Hz to 2 kHz,
+/// so the truncation removes the upper part of the spectrum) and its points by μ, sliding and
+/// the wheel load's share of nominal.
+fn truncated_model() -> (ReducedModel, impl Fn(f64, bool, f64) -> Parameters) {
     let mut model = reduced_model_of_size(40);
-    // Modes from 40 Hz to 2 kHz: a truncation at 1 kHz removes the upper part of the spectrum.
     model.nominal.basis_hz = 1000.0;
     let nominal = model.nominal.clone();
-    let at = |mu: f64, sliding: bool, load: f64| {
+    let at = move |mu: f64, sliding: bool, load: f64| {
         let mut p = nominal.clone();
         p.mu = mu;
         p.sliding = f64::from(u8::from(sliding));
         p.wheel_load = nominal.wheel_load * load;
         p
     };
+    (model, at)
+}
+
+/// A state with every coordinate excited.
+fn spread_state(n: usize) -> Vec<f64> {
+    (0..2 * n)
+        .map(|i| {
+            if i < n {
+                1e-7 * ((i as f64) * 0.7).sin()
+            } else {
+                1e-4 * ((i as f64) * 1.3).cos()
+            }
+        })
+        .collect()
+}
+
+/// The largest difference of the states of `a` and `b`, relative to the largest entry of b's.
+fn state_difference(a: &Simulator, b: &Simulator) -> f64 {
+    let (a, b) = (a.state(), b.state());
+    let scale = b.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max) / scale
+}
+
+#[test]
+fn contact_updates_step_the_truncated_dynamics_of_the_full_preparation() {
+    let (model, at) = truncated_model();
     let points = [
         at(0.3, true, 1.0),
         at(0.32, true, 1.0),
@@ -28,16 +56,7 @@ fn contact_updates_step_the_truncated_dynamics_of_the_full_preparation() {
         at(0.3, true, 1.1),
         at(0.31, true, 0.9),
     ];
-    let n = model.size();
-    let x0: Vec<f64> = (0..2 * n)
-        .map(|i| {
-            if i < n {
-                1e-7 * ((i as f64) * 0.7).sin()
-            } else {
-                1e-4 * ((i as f64) * 1.3).cos()
-            }
-        })
-        .collect();
+    let x0 = spread_state(model.size());
     let r = [1e-6, -2e-6, 5e-7, 0.0];
     let h = 2e-4;
     let mut fast = Simulator::new();
@@ -54,9 +73,7 @@ fn contact_updates_step_the_truncated_dynamics_of_the_full_preparation() {
             let removed = fast.update_removed().unwrap();
             assert!(removed > 0, "point {k}: the truncation removes no root");
         }
-        let (a, b) = (fast.state(), full.state());
-        let scale = b.iter().map(|v| v.abs()).fold(0.0, f64::max);
-        let error = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max) / scale;
+        let error = state_difference(&fast, &full);
         assert!(error < 1e-8, "point {k}: state differs by {error:.1e} (relative)");
         let (fa, fb) = (fast.outputs(&r), full.outputs(&r));
         for (c, (x, y)) in fa.iter().zip(&fb).enumerate() {
@@ -78,4 +95,58 @@ fn contact_updates_step_the_truncated_dynamics_of_the_full_preparation() {
             sb.max_growth_rate
         );
     }
+}
+
+#[test]
+fn a_held_contact_update_steps_in_its_modal_form_like_the_full_preparation() {
+    let (model, at) = truncated_model();
+    let (start, held, other) = (at(0.3, true, 1.0), at(0.45, true, 1.1), at(0.2, true, 1.0));
+    let r = [1e-6, -2e-6, 5e-7, 0.0];
+    let h = 2e-4;
+    let mut fast = Simulator::new();
+    let mut full = Simulator::without_updates();
+    fast.set_state(spread_state(model.size()));
+    full.set_state(spread_state(model.size()));
+    let both = |fast: &mut Simulator, full: &mut Simulator, p: &Parameters, steps: usize| {
+        for _ in 0..steps {
+            assert!(fast.step(&model, p, &r, h).unwrap());
+            assert!(full.step(&model, p, &r, h).unwrap());
+        }
+    };
+    both(&mut fast, &mut full, &start, 2);
+    both(&mut fast, &mut full, &held, 1);
+    assert!(
+        matches!(fast.update_form(), Some(Err(_))),
+        "the first steps take the series"
+    );
+    // Long enough for the form to be built, checked and used for most of the steps.
+    for block in 0..10 {
+        both(&mut fast, &mut full, &held, 20);
+        let error = state_difference(&fast, &full);
+        assert!(
+            error < 1e-8,
+            "after {} steps: state differs by {error:.1e}",
+            20 * (block + 1)
+        );
+        let (fa, fb) = (fast.outputs(&r), full.outputs(&r));
+        for (c, (x, y)) in fa.iter().zip(&fb).enumerate() {
+            assert!((x - y).abs() < 1e-7 * y.abs().max(1.0), "contact {c}: {x} vs {y}");
+        }
+    }
+    let Some(Ok(roots)) = fast.update_form() else {
+        panic!("no modal form after 200 steps: {:?}", fast.update_form());
+    };
+    // One root per conjugate pair below the truncation (40 coordinates: at most 40).
+    assert!(roots > 0 && roots <= model.size(), "{roots} roots");
+    // A state set from outside (an FMU state restored) enters the form again.
+    let x = fast.state();
+    fast.set_state(x);
+    both(&mut fast, &mut full, &held, 10);
+    assert!(state_difference(&fast, &full) < 1e-8);
+    // Leaving the point and coming back: the state leaves the form and enters it again later.
+    both(&mut fast, &mut full, &other, 3);
+    both(&mut fast, &mut full, &held, 60);
+    let error = state_difference(&fast, &full);
+    assert!(error < 1e-8, "after a return: state differs by {error:.1e}");
+    assert!(matches!(fast.update_form(), Some(Ok(_))));
 }

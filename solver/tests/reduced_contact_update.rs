@@ -272,6 +272,43 @@ fn oscillator_wheel_load_and_sliding_changes_match_the_dense_solve() {
     );
 }
 
+/// The largest relative difference, over 50 steps of 0.1 ms under a constant irregularity, of the
+/// update's modal form from its Taylor series, from a state with every generalized coordinate
+/// excited; and the form's number of roots.
+fn modal_form_against_series(model: &ReducedModel, base: &ContactBase, p: &Parameters) -> (f64, usize) {
+    let (h, r) = (1e-4, [1e-6, -2e-6, 5e-7, 0.0]);
+    let dynamics = base.dynamics(model, p, None).expect("dynamics");
+    let mut form = base.modal_form(model, p, &dynamics, h).expect("modal form");
+    let n = model.size();
+    let x: Vec<f64> = (0..2 * n)
+        .map(|i| {
+            if i < n {
+                1e-7 * (i as f64 * 0.7).sin()
+            } else {
+                1e-4 * (i as f64 * 1.3).cos()
+            }
+        })
+        .collect();
+    let mut eta = base.coordinates(model, &x).expect("coordinates");
+    dynamics.project(&mut eta);
+    let mut zeta = form.coordinates(&eta);
+    let mut worst = 0.0f64;
+    for _ in 0..50 {
+        assert!(dynamics.step(&mut eta, &r, h).expect("series step"));
+        assert!(form.step(&mut zeta, &r, h));
+        let by_form = form.base_coordinates(&zeta);
+        let size = eta.iter().map(|e| e.norm_sqr()).sum::<f64>().sqrt();
+        let error = eta
+            .iter()
+            .zip(&by_form)
+            .map(|(a, b)| (a - b).norm_sqr())
+            .sum::<f64>()
+            .sqrt();
+        worst = worst.max(error / size);
+    }
+    (worst, form.roots())
+}
+
 /// The short track with lateral sliding (the slow suite's reduced model).
 fn short_track() -> ReducedModel {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/short_track.toml");
@@ -371,6 +408,13 @@ fn short_track_updates_reproduce_the_dense_band_eigenvalues() {
             assert!(
                 worst_mac > 0.999,
                 "track {t} mu {mu} load ×{load}: MAC {worst_mac}"
+            );
+            // The FMU's modal form of the update steps as its Taylor series does.
+            let (form_error, roots) = modal_form_against_series(&model, &base, &p);
+            println!("      modal form: {roots} roots, 50 steps within {form_error:.1e} of the series");
+            assert!(
+                form_error < 1e-8,
+                "track {t} mu {mu} load ×{load}: the modal form differs from the series by {form_error:e}"
             );
             // dλ/dμ from the update against the dense sensitivities, where both are trusted.
             if mu == 0.3 && load == 1.0 {

@@ -14,9 +14,11 @@
 //! update's roots and the state is held in the base's modal coordinates
 //! ([`ContactDynamics`]), so that a master that changes μ at every step pays an update per step,
 //! not an eigen-solve. The base is built at the first such change (once per track); a point
-//! whose update is refused is prepared in full.
+//! whose update is refused is prepared in full. An update held for [`SERIES_STEPS`] steps builds
+//! its modal form ([`UpdateModalForm`], checked against the series when built), in which a step
+//! costs O(N) with no series.
 
-use super::contact_update::{same_track, ContactBase, ContactDynamics};
+use super::contact_update::{same_track, ContactBase, ContactDynamics, UpdateModalForm};
 use super::dynamics::{Discretization, StateSpace};
 use super::isolate::isolated;
 use super::modal_step::{ModalForm, ModalState, ModalStep};
@@ -35,6 +37,10 @@ const KEPT_BYTES: usize = 512 << 20;
 /// Contact updates kept besides the current point (each a few MB on the default model: the
 /// removed roots' vectors and the inputs, O(N) columns).
 const KEPT_UPDATES: usize = 8;
+/// Steps by the Taylor series at one contact update after which its modal form is built (which
+/// costs about as much as these steps on the default model, so that a point held longer costs
+/// at most twice what it would with the form from the start, and one held briefly no more).
+const SERIES_STEPS: usize = 32;
 
 /// How the state is held between steps.
 #[derive(Clone, Debug)]
@@ -45,6 +51,8 @@ enum Held {
     Modal(ModalState),
     /// In the modal coordinates of the contact base (all 2N, conjugates included).
     Base(Vec<Complex64>),
+    /// In the coordinates of the current contact update's [`UpdateModalForm`].
+    Roots(Vec<Complex64>),
 }
 
 /// The stepping method of one parameter point.
@@ -109,6 +117,18 @@ fn footprint(n: usize) -> usize {
 struct Updated {
     key: Parameters,
     dynamics: Box<ContactDynamics>,
+    /// Steps taken by the Taylor series since the point became current.
+    series_steps: usize,
+    form: UpdateForm,
+}
+
+/// The modal form of an update, built after [`SERIES_STEPS`] steps at it.
+#[derive(Clone, Debug)]
+enum UpdateForm {
+    Pending,
+    Built(Box<UpdateModalForm>),
+    /// It failed its check (the reason): the point steps by the series.
+    Refused(String),
 }
 
 /// Advances the reduced dynamics step by step, keeping the state-space form, spectrum and
@@ -184,6 +204,7 @@ impl Simulator {
         let is_current = self.current.as_ref().is_some_and(|c| c.key == key)
             || self.updated.as_ref().is_some_and(|u| u.key == key);
         if !is_current {
+            self.leave_update_form();
             if let Some(i) = self.kept.iter().position(|p| p.key == key) {
                 let next = self.kept.remove(i);
                 self.make_current(next, model);
@@ -216,6 +237,26 @@ impl Simulator {
             (None, Some(c)) => Ok(&c.spectrum),
             (None, None) => Err(ReducedError::Eigen("no spectrum".into())),
         }
+    }
+
+    /// Moves a state held in the current update's modal form to the base's coordinates.
+    fn leave_update_form(&mut self) {
+        if let (Held::Roots(zeta), Some(u)) = (&self.held, &self.updated) {
+            if let UpdateForm::Built(form) = &u.form {
+                self.held = Held::Base(form.base_coordinates(zeta));
+            }
+        }
+    }
+
+    /// How the current contact update steps: `Some(Ok(roots))` in its modal form of that many
+    /// roots, `Some(Err(why))` by the Taylor series (not yet built, or why it was refused), None
+    /// when the point is not an update.
+    pub fn update_form(&self) -> Option<Result<usize, String>> {
+        self.updated.as_ref().map(|u| match &u.form {
+            UpdateForm::Built(form) => Ok(form.roots()),
+            UpdateForm::Pending => Err(format!("{} of {SERIES_STEPS} series steps taken", u.series_steps)),
+            UpdateForm::Refused(why) => Err(why.clone()),
+        })
     }
 
     /// Makes the prepared point `next` current, the held state leaving the old point's
@@ -265,11 +306,18 @@ impl Simulator {
         Some(Updated {
             key: key.clone(),
             dynamics: Box::new(dynamics),
+            series_steps: 0,
+            form: UpdateForm::Pending,
         })
     }
 
-    /// Adds `old` to the kept updates, dropping the least recently used beyond [`KEPT_UPDATES`].
-    fn keep_update(&mut self, old: Updated) {
+    /// Adds `old` to the kept updates, dropping the least recently used beyond [`KEPT_UPDATES`]
+    /// (and its modal form, which is large: it is built again if the point is held again).
+    fn keep_update(&mut self, mut old: Updated) {
+        old.series_steps = 0;
+        if matches!(old.form, UpdateForm::Built(_)) {
+            old.form = UpdateForm::Pending;
+        }
         self.kept_updates.push(old);
         if self.kept_updates.len() > KEPT_UPDATES {
             self.kept_updates.remove(0);
@@ -325,6 +373,16 @@ impl Simulator {
             (Held::Physical(x), _) => x.clone(),
             (Held::Modal(s), Some(Stepper::Modal(form, _))) => form.state(s),
             (Held::Base(eta), _) => self.base.as_ref().map_or_else(Vec::new, |b| b.state(eta)),
+            (Held::Roots(zeta), _) => match (&self.updated, &self.base) {
+                (
+                    Some(Updated {
+                        form: UpdateForm::Built(form),
+                        ..
+                    }),
+                    Some(b),
+                ) => b.state(&form.base_coordinates(zeta)),
+                _ => Vec::new(),
+            },
             // Modal coordinates exist only with their form.
             (Held::Modal(_), _) => Vec::new(),
         }
@@ -346,11 +404,8 @@ impl Simulator {
         // `SAME_STEP` (relative) of the cached one reuses its discretization (the error,
         // of order SAME_STEP·h·|λ|, is far below the model's accuracy).
         let same = |cached: f64| (cached - h).abs() <= SAME_STEP * h.abs();
-        if let Some(updated) = &self.updated {
-            let Held::Base(eta) = &mut self.held else {
-                return Err(ReducedError::Eigen("an update without base coordinates".into()));
-            };
-            return updated.dynamics.step(eta, r, h);
+        if self.updated.is_some() {
+            return self.step_update(model, r, h);
         }
         let Some(current) = self.current.as_mut() else {
             return Err(ReducedError::Eigen("not prepared".into()));
@@ -368,6 +423,12 @@ impl Simulator {
                     Held::Physical(x) => form.coordinates(x),
                     Held::Base(eta) => {
                         form.coordinates(&self.base.as_ref().map_or_else(Vec::new, |b| b.state(eta)))
+                    }
+                    // The update's coordinates leave with it (`make_current`).
+                    Held::Roots(_) => {
+                        return Err(ReducedError::Eigen(
+                            "update coordinates without the update".into(),
+                        ))
                     }
                 };
                 step.advance(&mut s, r);
@@ -397,10 +458,50 @@ impl Simulator {
         Ok(true)
     }
 
+    /// One step at the current contact update: in its modal form once built, else by the
+    /// Taylor series, building the form after [`SERIES_STEPS`] of them.
+    fn step_update(&mut self, model: &ReducedModel, r: &[f64], h: f64) -> Result<bool, ReducedError> {
+        let (Some(updated), Some(base)) = (self.updated.as_mut(), self.base.as_ref()) else {
+            return Err(ReducedError::Eigen("an update without its base".into()));
+        };
+        if let UpdateForm::Built(form) = &mut updated.form {
+            if let Held::Base(eta) = &self.held {
+                self.held = Held::Roots(form.coordinates(eta));
+            }
+            let Held::Roots(zeta) = &mut self.held else {
+                return Err(ReducedError::Eigen("an update without modal coordinates".into()));
+            };
+            return Ok(form.step(zeta, r, h));
+        }
+        let Held::Base(eta) = &mut self.held else {
+            return Err(ReducedError::Eigen("an update without base coordinates".into()));
+        };
+        if !updated.dynamics.step(eta, r, h)? {
+            return Ok(false);
+        }
+        updated.series_steps += 1;
+        if updated.series_steps >= SERIES_STEPS && matches!(updated.form, UpdateForm::Pending) {
+            let (key, dynamics) = (&updated.key, updated.dynamics.as_ref());
+            updated.form = match isolated(|| base.modal_form(model, key, dynamics, h)) {
+                Ok(form) => {
+                    self.held = Held::Roots(form.coordinates(eta));
+                    UpdateForm::Built(Box::new(form))
+                }
+                Err(e) => UpdateForm::Refused(e.to_string()),
+            };
+        }
+        Ok(true)
+    }
+
     /// Contact force fluctuations ΔN at the held state and inputs `r` for the current point.
     pub fn outputs(&self, r: &[f64]) -> Vec<f64> {
         if let (Some(u), Held::Base(eta)) = (&self.updated, &self.held) {
             return u.dynamics.outputs(eta, r);
+        }
+        if let (Some(u), Held::Roots(zeta)) = (&self.updated, &self.held) {
+            if let UpdateForm::Built(form) = &u.form {
+                return form.outputs(zeta, r);
+            }
         }
         match (&self.held, self.current.as_ref()) {
             (Held::Modal(s), Some(c)) => match &c.stepper {

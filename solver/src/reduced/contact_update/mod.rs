@@ -27,6 +27,7 @@ mod cache;
 mod checks;
 mod derivatives;
 mod local;
+mod modal_form;
 mod modes;
 mod resolvent;
 mod roots;
@@ -34,6 +35,7 @@ mod stepping;
 
 pub use cache::{CacheCounts, ContactCache};
 pub use derivatives::contact_derivatives_cover;
+pub use modal_form::UpdateModalForm;
 pub use stepping::ContactDynamics;
 
 use super::{ReducedError, ReducedModel};

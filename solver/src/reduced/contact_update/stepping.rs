@@ -21,8 +21,9 @@
 //!
 //! The truncation is the dense path's ([`crate::reduced::StateSpace`], `truncate`): the roots
 //! above `basis_hz` (set D) are removed by their spectral projector $P_D = \sum_{k\in D}
-//! v_k\tilde\xi_k$, the left vectors bi-orthonormalized within each cluster of nearly equal
-//! roots, and follow the input statically: $E \leftarrow (I - P_D)E$,
+//! v_k\tilde\xi_k$ (the vectors refined by a step of inverse iteration, see
+//! [`super::modal_form`], the left ones bi-orthonormalized within each cluster of nearly equal
+//! roots), and follow the input statically: $E \leftarrow (I - P_D)E$,
 //! $D \leftarrow k_H I + k_H\,\mathrm{Re}\,A^T A_D^+ E$, $A_D^+ = \sum_{k\in D}v_k\tilde\xi_k/s_k$.
 //! A step of size h applies $\exp(h(\Lambda - BA^T))$ with the input held constant (the
 //! augmented form $[[A, Er],[0, 0]]$) to the state without its removed part by a Taylor series
@@ -41,7 +42,7 @@ use crate::model::Parameters;
 use crate::reduced::spectrum::spectrum_from_values;
 use crate::reduced::{ReducedError, ReducedModel, ReducedSpectrum};
 use faer::linalg::matmul::matmul;
-use faer::{c64, Accum, Mat, Par};
+use faer::{c64, Accum, Mat, MatMut, MatRef, Par};
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
@@ -80,13 +81,15 @@ pub struct ContactDynamics {
     removed_right: Vec<c64>,
     removed_left: Vec<c64>,
     /// E without its removed part (2N × c).
-    input: Mat<c64>,
+    pub(super) input: Mat<c64>,
     /// The feedthrough of the outputs (c × c).
-    direct: Mat<f64>,
-    k_h: f64,
-    /// The change (δ_k, δ_f) and its roots, from which a nearby change starts.
+    pub(super) direct: Mat<f64>,
+    pub(super) k_h: f64,
+    /// The change (δ_k, δ_f) and its roots, from which a nearby change starts, and the pole
+    /// groups they were solved in.
     change: (f64, f64),
-    roots: Vec<Root>,
+    pub(super) roots: Vec<Root>,
+    pub(super) groups: Vec<Vec<usize>>,
     /// Largest |s| of the retained roots, which sets the substeps, and largest |λ| of the base
     /// poles and all roots, by which the rounding in the removed part may grow (rad/s).
     retained_radius: f64,
@@ -133,19 +136,20 @@ impl ContactBase {
                 let own = [root.pole];
                 let group: &[usize] = root.group.map_or(&own, |g| &found.groups[g]);
                 let share = coincident_share(&removed, k);
-                self.root_vectors(root.value, group, share, local.as_ref(), &change)
+                let vectors = self.root_vectors(root.value, group, share, local.as_ref(), &change)?;
+                self.refine(root.value, group, local.as_ref(), &change.b, vectors)
             })
             .collect::<Result<_, _>>()?;
         let right = Mat::<c64>::from_fn(np, d, |i, k| vectors[k].0[i]);
-        let mut left = Mat::<c64>::from_fn(d, np, |k, i| vectors[k].1[i]);
-        biorthonormalize(&removed, &right, &mut left)?;
+        let mut left = Mat::<c64>::from_fn(np, d, |i, k| vectors[k].1[i]);
+        biorthonormalize(&removed, right.as_ref(), left.as_mut(), CLUSTER_GAP)?;
         let k_h = crate::contact::contact_stiffness(point);
         let mu_eff = if point.sliding != 0.0 { point.mu } else { 0.0 };
         let mut input = Mat::<c64>::from_fn(np, nc, |i, c| {
             self.yg[(i, c)] * k_h - self.yh[(i, c)] * (mu_eff * k_h)
         });
         // ξ̃_k E (d × c) and aᵀv_k (c × d), then Σ_k (aᵀv_k)(ξ̃_k E)/s_k and E − V_D ξ̃ E.
-        let left_input = product(left.as_ref(), input.as_ref());
+        let left_input = product(left.transpose(), input.as_ref());
         let seen = product(self.a.transpose(), right.as_ref());
         let direct = Mat::<f64>::from_fn(nc, nc, |o, c| {
             let statics: c64 = (0..d)
@@ -190,13 +194,14 @@ impl ContactBase {
                 .collect(),
             removed_left: (0..d)
                 .flat_map(|k| (0..np).map(move |i| (k, i)))
-                .map(|(k, i)| left[(k, i)])
+                .map(|(k, i)| left[(i, k)])
                 .collect(),
             input,
             direct,
             k_h,
             change: (change.dk, change.df),
             roots: found.roots,
+            groups: found.groups,
             retained_radius,
             radius,
             spectrum,
@@ -253,7 +258,7 @@ impl ContactBase {
 
     /// Right and left vectors of the changed problem at root `s` of `group` (module docs),
     /// each 2N coefficients over the base's modes.
-    fn root_vectors(
+    pub(super) fn root_vectors(
         &self,
         s: c64,
         group: &[usize],
@@ -274,75 +279,120 @@ impl ContactBase {
         let tau: Vec<c64> = (0..nc)
             .map(|c| (0..k).map(|l| z_left[(c, l)] * t[l]).sum::<c64>())
             .collect();
+        // B w and A τ in two products, then the divisions by s − λ_i.
+        let column = |x: &[c64]| Mat::<c64>::from_fn(nc, 1, |c, _| x[c]);
+        let bw = product(change.b.as_ref(), column(&w).as_ref());
+        let at = product(self.a.as_ref(), column(&tau).as_ref());
         let (mut v, mut xi) = (vec![zero; np], vec![zero; np]);
         for i in 0..np {
-            if let Some(j) = group.iter().position(|&p| p == i) {
-                (v[i], xi[i]) = (-u[j], t[j]);
-                continue;
-            }
             let d = s - self.lambda[i];
-            let bw: c64 = (0..nc).map(|c| change.b[(i, c)] * w[c]).sum();
-            let at: c64 = (0..nc).map(|c| self.a[(i, c)] * tau[c]).sum();
             if d != zero {
-                (v[i], xi[i]) = (-bw / d, -at / d);
-            } else if bw != zero || at != zero {
+                let inv = -d.inv();
+                (v[i], xi[i]) = (bw[(i, 0)] * inv, at[(i, 0)] * inv);
+            } else if !group.contains(&i) && (bw[(i, 0)] != zero || at[(i, 0)] != zero) {
                 return Err(ReducedError::Eigen(format!(
                     "contact update: the root {s:.6e} coincides with a pole outside its group"
                 )));
             }
         }
+        for (j, &i) in group.iter().enumerate() {
+            (v[i], xi[i]) = (-u[j], t[j]);
+        }
         Ok((v, xi))
     }
 }
 
-/// Scales the left vectors (rows of `left`) of the removed roots so that ξ̃_k v_l = δ_kl within
-/// each cluster of nearly equal roots (between clusters it holds by the distinct eigenvalues).
-fn biorthonormalize(removed: &[Root], right: &Mat<c64>, left: &mut Mat<c64>) -> Result<(), ReducedError> {
-    let np = right.nrows();
-    let mut cluster_of: Vec<usize> = (0..removed.len()).collect();
-    for k in 0..removed.len() {
-        for l in 0..k {
-            let (s, t) = (removed[k].value, removed[l].value);
-            let same_group = removed[k].group.is_some() && removed[k].group == removed[l].group;
-            if same_group || (s - t).norm() <= CLUSTER_GAP * s.norm() {
-                let (from, to) = (cluster_of[k].max(cluster_of[l]), cluster_of[k].min(cluster_of[l]));
-                cluster_of
-                    .iter_mut()
-                    .filter(|c| **c == from)
-                    .for_each(|c| *c = to);
+/// The clusters of `roots` (indices): the roots of one group, and chains of roots closer than
+/// `gap` (relative) to each other.
+fn clusters(roots: &[Root], gap: f64) -> Vec<Vec<usize>> {
+    let mut cluster_of: Vec<usize> = (0..roots.len()).collect();
+    fn find(c: &mut [usize], mut k: usize) -> usize {
+        while c[k] != k {
+            c[k] = c[c[k]];
+            k = c[k];
+        }
+        k
+    }
+    let join = |c: &mut Vec<usize>, k: usize, l: usize| {
+        let (a, b) = (find(c, k), find(c, l));
+        c[a.max(b)] = a.min(b);
+    };
+    // Close roots have close imaginary parts: a sweep over the roots sorted by Im s.
+    let mut order: Vec<usize> = (0..roots.len()).collect();
+    order.sort_by(|&k, &l| roots[k].value.im.total_cmp(&roots[l].value.im));
+    for (p, &k) in order.iter().enumerate() {
+        let s = roots[k].value;
+        let reach = gap * s.norm();
+        for &l in order[p + 1..]
+            .iter()
+            .take_while(|&&l| roots[l].value.im - s.im <= reach)
+        {
+            if (roots[l].value - s).norm_sqr() <= reach * reach {
+                join(&mut cluster_of, k, l);
             }
         }
     }
-    let mut done = vec![false; removed.len()];
-    for k in 0..removed.len() {
-        if done[k] {
+    let mut first_of_group = std::collections::HashMap::new();
+    for (k, root) in roots.iter().enumerate() {
+        if let Some(g) = root.group {
+            let first = *first_of_group.entry(g).or_insert(k);
+            join(&mut cluster_of, first, k);
+        }
+    }
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); roots.len()];
+    for k in 0..roots.len() {
+        let c = find(&mut cluster_of, k);
+        members[c].push(k);
+    }
+    members.retain(|m| !m.is_empty());
+    members
+}
+
+/// Scales the left vectors of the roots `roots` (the columns of `left`, as the right vectors
+/// are those of `right`) so that ξ̃_k v_l = δ_kl within each cluster of roots closer than `gap`
+/// (relative; between clusters it holds by the distinct eigenvalues, up to the vectors'
+/// residuals over the distance): ξ̃ = G⁻¹ξ with the cluster's Gram matrix $G_{kl} = \xi_k v_l$.
+pub(super) fn biorthonormalize(
+    roots: &[Root],
+    right: MatRef<'_, c64>,
+    mut left: MatMut<'_, c64>,
+    gap: f64,
+) -> Result<(), ReducedError> {
+    let np = right.nrows();
+    for cluster in clusters(roots, gap) {
+        if let [k] = cluster[..] {
+            let dot: c64 = left
+                .as_ref()
+                .col(k)
+                .iter()
+                .zip(right.col(k).iter())
+                .map(|(l, r)| l * r)
+                .sum();
+            let scale = dot.inv();
+            left.as_mut().col_mut(k).iter_mut().for_each(|l| *l *= scale);
             continue;
         }
-        let members: Vec<usize> = (k..removed.len())
-            .filter(|&l| cluster_of[l] == cluster_of[k])
-            .collect();
-        let rows = Mat::<c64>::from_fn(members.len(), np, |p, i| left[(members[p], i)]);
-        let cols = Mat::<c64>::from_fn(np, members.len(), |i, q| right[(i, members[q])]);
-        let gram = product(rows.as_ref(), cols.as_ref());
+        let cols = |m: MatRef<'_, c64>| Mat::<c64>::from_fn(np, cluster.len(), |i, q| m[(i, cluster[q])]);
+        let (xi, v) = (cols(left.as_ref()), cols(right));
+        let gram = product(xi.transpose(), v.as_ref());
         let inv = inverse(gram.as_ref()).map_err(|_| {
             ReducedError::Eigen(format!(
-                "contact update: the removed roots near {:.6e} are defective",
-                removed[k].value
+                "contact update: the roots near {:.6e} are defective",
+                roots[cluster[0]].value
             ))
         })?;
-        let scaled = product(inv.as_ref(), rows.as_ref());
-        for (p, &m) in members.iter().enumerate() {
-            for i in 0..np {
-                left[(m, i)] = scaled[(p, i)];
-            }
-            done[m] = true;
+        let scaled = product(xi.as_ref(), inv.transpose());
+        for (p, &m) in cluster.iter().enumerate() {
+            left.as_mut().col_mut(m).copy_from(scaled.col(p));
         }
     }
-    if (0..removed.len())
-        .any(|k| (0..np).any(|i| !(left[(k, i)].re.is_finite() && left[(k, i)].im.is_finite())))
+    if left
+        .as_ref()
+        .col_iter()
+        .any(|c| c.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())))
     {
         return Err(ReducedError::Eigen(
-            "contact update: the removed roots' vectors are not finite".into(),
+            "contact update: the roots' left vectors are not finite".into(),
         ));
     }
     Ok(())
