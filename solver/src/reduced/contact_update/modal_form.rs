@@ -362,3 +362,43 @@ fn compare(what: &str, got: &[c64], want: &[c64]) -> Result<(), ReducedError> {
         )))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn input_gain_agrees_with_its_series_and_direct_forms_at_the_switch() {
+        let h = 1e-4;
+        // Just below the switch the series, just above the direct formula: each agrees with the
+        // other's value at the same point.
+        let series = |s: c64| -> c64 {
+            let z = s * h;
+            (0..12)
+                .rev()
+                .fold(c64::new(0.0, 0.0), |acc, k| acc * z / (k + 2) as f64 + 1.0)
+                * h
+        };
+        let direct = |s: c64| ((s * h).exp() - 1.0) / s;
+        for angle in [0.0, 1.0, 2.0, 3.0, -2.5] {
+            let (below, above) = (SERIES_BELOW * (1.0 - 1e-9) / h, SERIES_BELOW * (1.0 + 1e-9) / h);
+            let (b, a) = (c64::from_polar(below, angle), c64::from_polar(above, angle));
+            assert!(
+                (input_gain(b, h) - direct(b)).norm() <= 1e-13 * h,
+                "angle {angle}, below"
+            );
+            assert!(
+                (input_gain(a, h) - series(a)).norm() <= 1e-13 * h,
+                "angle {angle}, above"
+            );
+        }
+        // (e^z − 1)/s = h(1 + z/2 + z²/6 + z³/24 + …) for small z = s h.
+        let s = c64::new(-3.0, 4.0);
+        let z = s * h;
+        let expected = (c64::new(1.0, 0.0) + z / 2.0 + z * z / 6.0 + z * z * z / 24.0) * h;
+        assert!((input_gain(s, h) - expected).norm() <= 1e-15 * h);
+        // Far from the switch the direct formula: a decaying mode's gain over a long step → 1/|Re s|.
+        let decaying = c64::new(-50.0, 0.0);
+        assert!((input_gain(decaying, 10.0) - c64::new(1.0 / 50.0, 0.0)).norm() < 1e-15);
+    }
+}
