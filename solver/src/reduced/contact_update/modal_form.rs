@@ -45,6 +45,9 @@ const REFINE_STEPS: usize = 1;
 const REFINE_SHIFT: f64 = 1e-8;
 /// Largest relative difference of the check from the Taylor series.
 pub const CHECK_TOL: f64 = 1e-8;
+/// Step sizes closer than this (relative) share their factors (the error, of order
+/// SAME_STEP·h·|s|, is far below the model's accuracy).
+const SAME_STEP: f64 = 1e-9;
 /// Below this |s h| the input gain $(e^{sh} - 1)/s$ is summed as a series (no cancellation).
 const SERIES_BELOW: f64 = 1e-2;
 
@@ -245,7 +248,13 @@ impl UpdateModalForm {
     /// One step of size `h` (s) with the inputs `r` (m) held constant. Returns false, and keeps
     /// `zeta`, when the new state would not be finite.
     pub fn step(&mut self, zeta: &mut [c64], r: &[f64], h: f64) -> bool {
-        if !self.discrete.as_ref().is_some_and(|(cached, ..)| *cached == h) {
+        // Importers compute h as a difference of communication points, so a nominally constant
+        // step jitters by rounding: within SAME_STEP (relative) the factors are reused.
+        if !self
+            .discrete
+            .as_ref()
+            .is_some_and(|(cached, ..)| (cached - h).abs() <= SAME_STEP * h.abs())
+        {
             let (decay, gain) = self.factors(h);
             self.discrete = Some((h, decay, gain));
         }
