@@ -1,7 +1,8 @@
 //! Times the FMU through the importer: instantiate + initialize, DoStep with constant inputs, the
-//! first change of μ, DoStep with μ new at every step, constant inputs again, and μ alternating
-//! between two values seen before, for the synthetic model of the given basis size (default 40)
-//! or for a reduced-model file (`wheelrail reduce --out FILE.wrm`).
+//! first change of μ, DoStep with μ new at every step, constant inputs again, μ alternating
+//! between two values seen before, and the same two values held for 50 steps each in turn, for
+//! the synthetic model of the given basis size (default 40) or for a reduced-model file
+//! (`wheelrail reduce --out FILE.wrm`).
 //! Run: `cargo run --release -p wheelrail-fmu --example fmu_timing -- [N | FILE.wrm]` after
 //! building the lib.
 
@@ -95,6 +96,19 @@ fn main() {
         t += h;
     }
     let alternating = s.elapsed() / returns;
+    // Returns to points held for a while (patches): 50 steps at each, alternately; each point's
+    // modal form is built at its first long visit and entered again at the later ones.
+    let (block, blocks) = (50, 8);
+    let s = Instant::now();
+    for k in 0..blocks {
+        inst.set_real("mu", if k % 2 == 0 { 0.5 } else { 0.6 })
+            .expect("mu");
+        for _ in 0..block {
+            assert_eq!(inst.do_step(t, h), 0);
+            t += h;
+        }
+    }
+    let patches = s.elapsed() / (block * blocks);
     println!("N = {n} (state 2N = {})", 2 * n);
     println!("instantiate: {t_inst:?}; instantiate + initialize: {t_init:?}");
     println!("DoStep, constant inputs: {constant:?}");
@@ -108,5 +122,9 @@ fn main() {
         held - build - 1
     );
     println!("DoStep, mu alternating between two values seen before: {alternating:?}");
+    println!(
+        "DoStep, mu alternating every {block} steps between the same two values: {patches:?} (mean of {})",
+        block * blocks
+    );
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -143,10 +143,19 @@ fn a_held_contact_update_steps_in_its_modal_form_like_the_full_preparation() {
     fast.set_state(x);
     both(&mut fast, &mut full, &held, 10);
     assert!(state_difference(&fast, &full) < 1e-8);
-    // Leaving the point and coming back: the state leaves the form and enters it again later.
+    assert_eq!(fast.update_forms_built(), 1);
+    // Leaving the point and coming back: the state leaves the form, steps by the series again at
+    // first, then enters the form kept from the first visit (not built again).
     both(&mut fast, &mut full, &other, 3);
-    both(&mut fast, &mut full, &held, 60);
+    both(&mut fast, &mut full, &held, 10);
+    assert!(matches!(fast.update_form(), Some(Ok(_))));
+    assert!(state_difference(&fast, &full) < 1e-8);
+    both(&mut fast, &mut full, &held, 50);
     let error = state_difference(&fast, &full);
     assert!(error < 1e-8, "after a return: state differs by {error:.1e}");
-    assert!(matches!(fast.update_form(), Some(Ok(_))));
+    assert_eq!(
+        fast.update_forms_built(),
+        1,
+        "the kept form is entered, not built again"
+    );
 }

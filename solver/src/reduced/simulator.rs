@@ -41,6 +41,10 @@ const KEPT_UPDATES: usize = 8;
 /// costs about as much as these steps on the default model, so that a point held longer costs
 /// at most twice what it would with the form from the start, and one held briefly no more).
 const SERIES_STEPS: usize = 32;
+/// The modal forms of kept updates are kept within this memory (bytes; two R × 2N complex
+/// matrices each, 62 MB on the default model), the most recently used first: a return to a
+/// point held before then enters its form instead of building it again.
+const KEPT_FORM_BYTES: usize = 256 << 20;
 
 /// How the state is held between steps.
 #[derive(Clone, Debug)]
@@ -151,6 +155,8 @@ pub struct Simulator {
     base: Option<Arc<ContactBase>>,
     /// A point at whose track a base could not be built (not tried again there).
     failed_base: Option<Parameters>,
+    /// Modal forms of updates built so far (a diagnostic).
+    forms_built: usize,
 }
 
 impl Default for Simulator {
@@ -164,6 +170,7 @@ impl Default for Simulator {
             updates: true,
             base: None,
             failed_base: None,
+            forms_built: 0,
         }
     }
 }
@@ -259,6 +266,11 @@ impl Simulator {
         })
     }
 
+    /// How many modal forms of updates were built (or tried and refused) so far.
+    pub fn update_forms_built(&self) -> usize {
+        self.forms_built
+    }
+
     /// Makes the prepared point `next` current, the held state leaving the old point's
     /// coordinates first.
     fn make_current(&mut self, next: Prepared, model: &ReducedModel) {
@@ -311,16 +323,23 @@ impl Simulator {
         })
     }
 
-    /// Adds `old` to the kept updates, dropping the least recently used beyond [`KEPT_UPDATES`]
-    /// (and its modal form, which is large: it is built again if the point is held again).
+    /// Adds `old` to the kept updates, dropping the least recently used beyond [`KEPT_UPDATES`],
+    /// and the modal forms of the least recently used beyond [`KEPT_FORM_BYTES`]. A point that
+    /// becomes current again counts its series steps afresh before it enters its form.
     fn keep_update(&mut self, mut old: Updated) {
         old.series_steps = 0;
-        if matches!(old.form, UpdateForm::Built(_)) {
-            old.form = UpdateForm::Pending;
-        }
         self.kept_updates.push(old);
         if self.kept_updates.len() > KEPT_UPDATES {
             self.kept_updates.remove(0);
+        }
+        let mut bytes = 0;
+        for kept in self.kept_updates.iter_mut().rev() {
+            if let UpdateForm::Built(form) = &kept.form {
+                bytes += form.bytes();
+                if bytes > KEPT_FORM_BYTES {
+                    kept.form = UpdateForm::Pending;
+                }
+            }
         }
     }
 
@@ -458,39 +477,51 @@ impl Simulator {
         Ok(true)
     }
 
-    /// One step at the current contact update: in its modal form once built, else by the
-    /// Taylor series, building the form after [`SERIES_STEPS`] of them.
+    /// One step at the current contact update: by the Taylor series for its first
+    /// [`SERIES_STEPS`] steps since it became current, then in its modal form (built then, unless
+    /// it was kept from an earlier visit; a state set from outside enters it at once).
     fn step_update(&mut self, model: &ReducedModel, r: &[f64], h: f64) -> Result<bool, ReducedError> {
         let (Some(updated), Some(base)) = (self.updated.as_mut(), self.base.as_ref()) else {
             return Err(ReducedError::Eigen("an update without its base".into()));
         };
-        if let UpdateForm::Built(form) = &mut updated.form {
-            if let Held::Base(eta) = &self.held {
-                self.held = Held::Roots(form.coordinates(eta));
-            }
-            let Held::Roots(zeta) = &mut self.held else {
-                return Err(ReducedError::Eigen("an update without modal coordinates".into()));
-            };
+        if let (UpdateForm::Built(form), Held::Roots(zeta)) = (&mut updated.form, &mut self.held) {
             return Ok(form.step(zeta, r, h));
         }
         let Held::Base(eta) = &mut self.held else {
             return Err(ReducedError::Eigen("an update without base coordinates".into()));
         };
-        if !updated.dynamics.step(eta, r, h)? {
-            return Ok(false);
+        let series = updated.series_steps < SERIES_STEPS;
+        if series {
+            if !updated.dynamics.step(eta, r, h)? {
+                return Ok(false);
+            }
+            updated.series_steps += 1;
+            if updated.series_steps < SERIES_STEPS {
+                return Ok(true);
+            }
         }
-        updated.series_steps += 1;
-        if updated.series_steps >= SERIES_STEPS && matches!(updated.form, UpdateForm::Pending) {
+        if matches!(updated.form, UpdateForm::Pending) {
             let (key, dynamics) = (&updated.key, updated.dynamics.as_ref());
             updated.form = match isolated(|| base.modal_form(model, key, dynamics, h)) {
-                Ok(form) => {
-                    self.held = Held::Roots(form.coordinates(eta));
-                    UpdateForm::Built(Box::new(form))
-                }
+                Ok(form) => UpdateForm::Built(Box::new(form)),
                 Err(e) => UpdateForm::Refused(e.to_string()),
             };
+            self.forms_built += 1;
         }
-        Ok(true)
+        match &mut updated.form {
+            // Held long enough: the state enters the form (and steps in it unless this step
+            // was the series' last).
+            UpdateForm::Built(form) => {
+                let mut zeta = form.coordinates(eta);
+                let stepped = series || form.step(&mut zeta, r, h);
+                if stepped {
+                    self.held = Held::Roots(zeta);
+                }
+                Ok(stepped)
+            }
+            _ if series => Ok(true),
+            _ => updated.dynamics.step(eta, r, h),
+        }
     }
 
     /// Contact force fluctuations ΔN at the held state and inputs `r` for the current point.

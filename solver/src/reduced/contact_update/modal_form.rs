@@ -201,6 +201,12 @@ impl UpdateModalForm {
         self.values.len()
     }
 
+    /// Memory held (bytes): the vectors, two R × 2N complex matrices, and the R × c tables.
+    pub fn bytes(&self) -> usize {
+        let c64_size = std::mem::size_of::<c64>();
+        (self.right.len() + self.left.len() + self.input.nrows() * self.input.ncols() * 2) * c64_size
+    }
+
     fn views(&self) -> (MatRef<'_, c64>, MatRef<'_, c64>) {
         let (np, count) = (self.partner.len(), self.roots());
         (
