@@ -37,9 +37,10 @@ const KEPT_BYTES: usize = 512 << 20;
 /// Contact updates kept besides the current point (each a few MB on the default model: the
 /// removed roots' vectors and the inputs, O(N) columns).
 const KEPT_UPDATES: usize = 8;
-/// Steps by the Taylor series at one contact update after which its modal form is built (which
-/// costs about as much as these steps on the default model, so that a point held longer costs
-/// at most twice what it would with the form from the start, and one held briefly no more).
+/// Steps by the Taylor series at one contact update after which its modal form is built. The
+/// build costs about 50 series steps on the default model (about 30 on the short track): a
+/// point held briefly pays nothing for it, and one held longer at most about 2.5 times what the
+/// series alone would have cost it, however long it is held.
 const SERIES_STEPS: usize = 32;
 /// The modal forms of kept updates are kept within this memory (bytes; two R × 2N complex
 /// matrices each, 62 MB on the default model), the most recently used first: a return to a
