@@ -172,4 +172,12 @@ fn sweep_threshold_and_optimize_check_their_values_before_the_analysis() {
     assert!(err.contains("K_RV") && err.contains("100000"), "{err}");
     // Assembly only: far less than the minutes of a full analysis of the default model.
     assert!(!err.contains("real modes"), "an analysis ran: {err}");
+    refused(
+        &["optimize", "--starts", "3"],
+        &["--starts 3", "0 sample points", "1 to samples + 1"],
+    );
+    refused(
+        &["optimize", "--samples", "2", "--starts", "0"],
+        &["--starts 0", "2 sample points"],
+    );
 }

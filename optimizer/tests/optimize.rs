@@ -27,6 +27,7 @@ fn two_variable_problem(kind: ObjectiveKind) -> Problem {
             .collect(),
         objective: kind,
         limits: Default::default(),
+        search: Default::default(),
     }
 }
 
@@ -191,6 +192,7 @@ fn insensitive_problem() -> (wheelrail::toys::DenseToy, Problem) {
         scenarios: vec![Scenario { overrides: vec![] }],
         objective: ObjectiveKind::DampingRatio,
         limits: Default::default(),
+        search: Default::default(),
     };
     (toy, problem)
 }

@@ -1,6 +1,6 @@
 //! Problem files: the default round-trips, bad files are rejected with errors that name the key.
 
-use wheelrail::optimize::{ObjectiveKind, Problem, ProblemError, DEFAULT_PROBLEM_TOML};
+use wheelrail::optimize::{ObjectiveKind, Problem, ProblemError, SearchSettings, DEFAULT_PROBLEM_TOML};
 
 #[test]
 fn default_file_is_the_built_in_problem() {
@@ -84,6 +84,26 @@ fn bad_files_name_key_value_and_allowed() {
         ),
         "{e}"
     );
+}
+
+#[test]
+fn search_settings_are_read_and_checked() {
+    let p = Problem::from_toml(&format!("{MINIMAL}[search]\nsamples = 16\nstarts = 3\n")).unwrap();
+    assert_eq!((p.search.samples, p.search.starts), (16, 3));
+    let p = Problem::from_toml(&format!("{MINIMAL}[search]\nsamples = 4\n")).unwrap();
+    assert_eq!((p.search.samples, p.search.starts), (4, 1));
+    assert_eq!(Problem::from_toml(MINIMAL).unwrap().search, SearchSettings::default());
+    let e = err(&format!("{MINIMAL}[search]\nsamples = 2\nstarts = 4\n"));
+    assert!(
+        e.contains("starts = 4") && e.contains("samples = 2") && e.contains("1 to samples + 1"),
+        "{e}"
+    );
+    let e = err(&format!("{MINIMAL}[search]\nstarts = 0\n"));
+    assert!(e.contains("starts = 0"), "{e}");
+    let e = err(&format!("{MINIMAL}[search]\nsamples = -3\n"));
+    assert!(e.contains("samples") && e.contains("-3"), "{e}");
+    let e = err(&format!("{MINIMAL}[search]\nrestarts = 2\n"));
+    assert!(e.contains("unknown field `restarts`") && e.contains("starts"), "{e}");
 }
 
 #[test]

@@ -63,6 +63,12 @@ pub struct OptimizeArgs {
     /// Objective against iteration (.svg or .png).
     #[arg(long, value_name = "FILE")]
     pub plot: Option<PathBuf>,
+    /// Points of the global phase's space-filling sample (the problem file's `[search] samples`).
+    #[arg(long, value_name = "N")]
+    pub samples: Option<usize>,
+    /// Local runs from the best separated candidates (the problem file's `[search] starts`).
+    #[arg(long, value_name = "N")]
+    pub starts: Option<usize>,
 }
 
 #[derive(Args, Debug)]

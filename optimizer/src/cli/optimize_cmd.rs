@@ -10,7 +10,7 @@ use wheelrail::adapters::ReducedStability;
 use wheelrail::fmu_model::FmuStability;
 use wheelrail::full_model::{rail_deflection_constraint, FullStability};
 use wheelrail::optimize::{
-    check_with_full_model, minimize_sqp_with, IterationReport, ModelCheck, OptimizationResult, Problem,
+    check_with_full_model, minimize, IterationReport, ModelCheck, OptimizationResult, Problem, SearchEvent,
     SqpOptions,
 };
 use wheelrail::StabilityModel;
@@ -31,6 +31,40 @@ pub fn load_problem(path: Option<&std::path::Path>) -> Result<Problem, CliError>
     }
 }
 
+/// The problem with the command line's `--samples` and `--starts` over its `[search]`.
+fn with_search(
+    mut problem: Problem,
+    samples: Option<usize>,
+    starts: Option<usize>,
+) -> Result<Problem, CliError> {
+    if let Some(n) = samples {
+        problem.search.samples = n;
+    }
+    if let Some(n) = starts {
+        problem.search.starts = n;
+    }
+    let s = problem.search;
+    if s.starts == 0 || s.starts > s.samples + 1 {
+        return Err(CliError::Input(format!(
+            "--starts {} is not allowed with {} sample points; allowed: 1 to samples + 1 (raise --samples)",
+            s.starts, s.samples
+        )));
+    }
+    Ok(problem)
+}
+
+/// The progress line of a search event.
+fn event_line(e: &SearchEvent) -> Option<String> {
+    match e {
+        SearchEvent::Sampled { done, total, best } => (*done == *total || done % 8 == 0)
+            .then(|| format!("sample {done:>3} of {total}: best merit {best:.6e}")),
+        SearchEvent::Start { index, of, objective } => Some(format!(
+            "local run {index} of {of} from a point of objective {objective:.6e}"
+        )),
+        SearchEvent::Iteration(r) => Some(iteration_line(r)),
+    }
+}
+
 /// Runs the optimization on `reduced`; `full_check` recomputes the optimum with the full model.
 pub fn optimize(
     model: &Model,
@@ -48,8 +82,10 @@ pub fn optimize(
         .into_iter()
         .collect();
     let stability = ReducedStability::new(reduced);
-    let mut result = minimize_sqp_with(&stability, problem, &constraints, &SqpOptions::default(), &|r| {
-        progress(&iteration_line(r))
+    let mut result = minimize(&stability, problem, &constraints, &SqpOptions::default(), &|e| {
+        if let Some(line) = event_line(e) {
+            progress(&line)
+        }
     })
     .map_err(CliError::failure)?;
     if full_check {
@@ -64,7 +100,7 @@ pub fn optimize(
 pub const FMU_NOT_CHECKED: &str =
     "the model is an FMU, optimized as a black box: there is no full model of it to confirm the optimum with";
 
-/// The problem for an FMU. The rail-deflection constraint is computed from wheelrail's own
+/// The problem for an FMU (before `--samples`, `--starts`). The rail-deflection constraint is computed from wheelrail's own
 /// finite-element track, which an FMU does not expose: the built-in problem goes without it, a
 /// problem file that asks for it is refused.
 fn fmu_problem(path: Option<&Path>) -> Result<Problem, CliError> {
@@ -106,10 +142,14 @@ fn check_against_fmu(problem: &Problem, model: &FmuStability, source: &str) -> C
     Ok(())
 }
 
-/// Minimizes `problem` through the FMU at `path` (no constraints, no full-model check).
-pub fn optimize_fmu(path: &Path, problem_file: Option<&Path>) -> Result<OptimizationResult, CliError> {
+/// Minimizes `problem` (read from `problem_file`, or the built-in one) through the FMU at `path`
+/// (no constraints, no full-model check).
+pub fn optimize_fmu(
+    path: &Path,
+    problem: &Problem,
+    problem_file: Option<&Path>,
+) -> Result<OptimizationResult, CliError> {
     let progress = progress_printer();
-    let problem = fmu_problem(problem_file)?;
     let model = FmuStability::open(path).map_err(|e| {
         let text = e.to_string();
         let shown = path.display().to_string();
@@ -120,15 +160,17 @@ pub fn optimize_fmu(path: &Path, problem_file: Option<&Path>) -> Result<Optimiza
         })
     })?;
     let source = problem_file.map_or("the built-in problem".to_string(), |p| p.display().to_string());
-    check_against_fmu(&problem, &model, &source)?;
+    check_against_fmu(problem, &model, &source)?;
     progress(&format!(
         "FMU {} ({:?}): {} parameters and inputs; sensitivities by central differences",
         path.display(),
         model.version(),
         model.parameter_names().len()
     ));
-    let mut result = minimize_sqp_with(&model, &problem, &[], &SqpOptions::default(), &|r| {
-        progress(&iteration_line(r))
+    let mut result = minimize(&model, problem, &[], &SqpOptions::default(), &|e| {
+        if let Some(line) = event_line(e) {
+            progress(&line)
+        }
     })
     .map_err(CliError::failure)?;
     result.full_model_check = Some(ModelCheck::Skipped {
@@ -138,6 +180,33 @@ pub fn optimize_fmu(path: &Path, problem_file: Option<&Path>) -> Result<Optimiza
 }
 
 pub fn print_result(r: &OptimizationResult) {
+    if let Some(s) = &r.search {
+        say!(
+            "global phase: {} sample points and the initial point ({} evaluations); local runs:",
+            s.samples,
+            s.sample_evaluations
+        );
+        say!(
+            "{:<6} {:>14} {:>14} {:>11} {:>10}  converged",
+            "start",
+            "objective at",
+            "optimum",
+            "evaluations",
+            "iterations"
+        );
+        for (i, st) in s.starts.iter().enumerate() {
+            say!(
+                "{:<6} {:>14.6e} {:>14.6e} {:>11} {:>10}  {}{}",
+                i + 1,
+                st.start_objective,
+                st.optimum_objective,
+                st.evaluations,
+                st.iterations,
+                st.converged,
+                if i + 1 == s.winner { "  (optimum)" } else { "" }
+            );
+        }
+    }
     say!("{:<12} {:>14} {:>14}", "parameter", "initial", "optimum");
     for (name, v) in &r.optimum.parameters {
         let v0 = r.initial.parameters.get(name).copied().unwrap_or(f64::NAN);
@@ -172,9 +241,12 @@ pub fn print_result(r: &OptimizationResult) {
 pub fn run(args: OptimizeArgs) -> CliResult {
     super::output::reserve_stdout_for(args.json.as_deref());
     let result = match &args.fmu {
-        Some(fmu) => optimize_fmu(fmu, args.problem.as_deref())?,
+        Some(fmu) => {
+            let problem = with_search(fmu_problem(args.problem.as_deref())?, args.samples, args.starts)?;
+            optimize_fmu(fmu, &problem, args.problem.as_deref())?
+        }
         None => {
-            let problem = load_problem(args.problem.as_deref())?;
+            let problem = with_search(load_problem(args.problem.as_deref())?, args.samples, args.starts)?;
             let labels: Vec<String> = (1..=problem.scenarios.len())
                 .map(|i| format!("scenario {i}"))
                 .collect();

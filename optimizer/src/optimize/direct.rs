@@ -49,7 +49,7 @@ pub fn minimize_nelder_mead(
     let z0 = problem.to_unit(&x0);
     let eval = |z: &[f64]| -> Result<PointEval, OptimizeError> {
         let z: Vec<f64> = z.iter().map(|v| v.clamp(0.0, 1.0)).collect();
-        Ok(evaluate_point(model, problem, constraints, &z, false, 0.0)?)
+        Ok(evaluate_point(model, problem, constraints, &z, None)?)
     };
     let merit = |p: &PointEval| p.merit(opts.penalty);
     let mut simplex = vec![eval(&z0)?];
@@ -161,7 +161,7 @@ pub fn grid_search(
     let m = per_axis.max(2);
     let total = m.pow(n as u32);
     let x0: Vec<f64> = problem.design.iter().map(|d| d.initial).collect();
-    let initial = evaluate_point(model, problem, constraints, &problem.to_unit(&x0), false, 0.0)?;
+    let initial = evaluate_point(model, problem, constraints, &problem.to_unit(&x0), None)?;
     let evals: Vec<PointEval> = (0..total)
         .into_par_iter()
         .map(|mut k| {
@@ -172,7 +172,7 @@ pub fn grid_search(
                     i as f64 / (m - 1) as f64
                 })
                 .collect();
-            evaluate_point(model, problem, constraints, &z, false, 0.0)
+            evaluate_point(model, problem, constraints, &z, None)
         })
         .collect::<Result<_, _>>()?;
     let best = evals

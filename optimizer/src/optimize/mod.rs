@@ -3,8 +3,10 @@
 //! constraints g(x) ≤ 0.
 //!
 //! [`minimize_sqp`] is the gradient-based method (epigraph trust-region SQP on the near-active
-//! modes, subproblems solved by clarabel); [`minimize_nelder_mead`] and [`grid_search`] are the
-//! derivative-free references on the same objective.
+//! modes, subproblems solved by clarabel); [`minimize`] puts the problem's global phase (a
+//! space-filling sample and several local starts, [`search`]) before it;
+//! [`minimize_nelder_mead`] and [`grid_search`] are the derivative-free references on the same
+//! objective.
 
 mod direct;
 mod objective;
@@ -12,13 +14,19 @@ mod problem;
 mod problem_file;
 mod qp;
 mod result;
+pub mod search;
 mod sqp;
 
 pub use direct::{grid_search, minimize_nelder_mead, NelderMeadOptions};
-pub use objective::{evaluate_point, Constraint, LinConstraint, Piece, PointEval};
-pub use problem::{ConstraintLimits, DesignVariable, ObjectiveKind, Problem, Scenario, NOMINAL_FASTENER};
+pub use objective::{evaluate_point, Constraint, FlaggedGradients, LinConstraint, Piece, PointEval};
+pub use problem::{
+    ConstraintLimits, DesignVariable, ObjectiveKind, Problem, Scenario, SearchSettings, NOMINAL_FASTENER,
+};
 pub use problem_file::{ProblemError, DEFAULT_PROBLEM_TOML};
-pub use result::{FullModelCheck, ModelCheck, OptimizationResult, PointReport, WorstMode};
+pub use result::{
+    FullModelCheck, ModelCheck, OptimizationResult, PointReport, SearchReport, StartReport, WorstMode,
+};
+pub use search::{minimize, SearchEvent};
 pub use sqp::{minimize_sqp, minimize_sqp_with, IterationReport, OptimizeError, SqpOptions};
 
 use crate::model::{ModelEvalError, StabilityModel};
@@ -32,7 +40,7 @@ pub fn check_with_full_model(
 ) -> Result<(), ModelEvalError> {
     let x = result.optimum_values(problem);
     let z = problem.to_unit(&x);
-    let p = evaluate_point(full, problem, &[], &z, false, 0.0)?;
+    let p = evaluate_point(full, problem, &[], &z, None)?;
     result.full_model_check = Some(ModelCheck::Checked(FullModelCheck {
         objective: p.objective,
         scenario_objectives: p.per_scenario.clone(),

@@ -110,28 +110,39 @@ impl PointEval {
     }
 }
 
-/// Evaluates the objective pieces, and with `grad` their gradients in unit variables. Pieces the
-/// model flags get the central-difference gradient (step `fd_step` in z) of their scenario's worst
-/// case, a smoothed gradient over the small neighbourhood where the modes coalesce.
+/// How [`evaluate_point`] obtains the gradients of the pieces the model flags (near a
+/// coalescence, where the eigenvalue derivative is unbounded).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlaggedGradients {
+    /// Central-difference step in unit variables.
+    pub step: f64,
+    /// Only flagged pieces within `window` (objective units) of the worst case get one; the
+    /// others keep no gradient and stay out of the linearization until they come that close.
+    pub window: f64,
+}
+
+/// Evaluates the objective pieces, and with `grad` their gradients in unit variables. Flagged
+/// pieces within `grad.window` of the worst case get the central-difference gradient (step
+/// `grad.step` in z) of their scenario's worst case, a smoothed gradient over the small
+/// neighbourhood where the modes coalesce.
 pub fn evaluate_point(
     model: &dyn StabilityModel,
     problem: &Problem,
     constraints: &[Constraint],
     z: &[f64],
-    grad: bool,
-    fd_step: f64,
+    grad: Option<FlaggedGradients>,
 ) -> Result<PointEval, ModelEvalError> {
     let x = problem.from_unit(z);
     let names = problem.design_names();
-    let wrt: &[String] = if grad { &names } else { &[] };
+    let wrt: &[String] = if grad.is_some() { &names } else { &[] };
     let dxdz: Vec<f64> = problem.design.iter().zip(&x).map(|(d, x)| d.dx_dz(*x)).collect();
     let per: Vec<Vec<Piece>> = (0..problem.scenarios.len())
         .into_par_iter()
         .map(|s| scenario_pieces(model, problem, s, &x, wrt, &dxdz))
         .collect::<Result<_, _>>()?;
     let mut pieces: Vec<Piece> = per.into_iter().flatten().collect();
-    if grad {
-        fill_flagged(model, problem, z, fd_step, &mut pieces)?;
+    if let Some(fd) = grad {
+        fill_flagged(model, problem, z, fd, &mut pieces)?;
     }
     let per_scenario: Vec<f64> = (0..problem.scenarios.len())
         .map(|s| {
@@ -229,14 +240,13 @@ fn fill_flagged(
     model: &dyn StabilityModel,
     problem: &Problem,
     z: &[f64],
-    h: f64,
+    fd: FlaggedGradients,
     pieces: &mut [Piece],
 ) -> Result<(), ModelEvalError> {
-    let mut flagged: Vec<usize> = pieces
-        .iter()
-        .filter(|p| p.grad.is_none())
-        .map(|p| p.scenario)
-        .collect();
+    let h = fd.step;
+    let worst = pieces.iter().map(|p| p.value).fold(f64::NEG_INFINITY, f64::max);
+    let near = |p: &Piece| p.grad.is_none() && p.value >= worst - fd.window;
+    let mut flagged: Vec<usize> = pieces.iter().filter(|p| near(p)).map(|p| p.scenario).collect();
     flagged.dedup();
     let steps = |i: usize| {
         let (mut zp, mut zm) = (z.to_vec(), z.to_vec());
@@ -268,7 +278,7 @@ fn fill_flagged(
                 Ok((fp - fm) / (zp[i] - zm[i]))
             })
             .collect::<Result<Vec<f64>, ModelEvalError>>()?;
-        for p in pieces.iter_mut().filter(|p| p.scenario == s && p.grad.is_none()) {
+        for p in pieces.iter_mut().filter(|p| p.scenario == s && near(p)) {
             p.grad = Some(g.clone());
         }
     }

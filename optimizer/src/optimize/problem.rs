@@ -84,6 +84,27 @@ pub struct ConstraintLimits {
     pub rail_deflection_mm: Option<[f64; 2]>,
 }
 
+/// The global phase before the local search (the problem file's `[search]`). The default, no
+/// samples and one start, is a single local run from the initial point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SearchSettings {
+    /// Points of the space-filling sample evaluated before the local runs (the box's corners
+    /// first when they all fit, then Halton points).
+    pub samples: usize,
+    /// Local runs, from the best separated candidates (the initial point and the sample).
+    pub starts: usize,
+}
+
+impl Default for SearchSettings {
+    fn default() -> Self {
+        SearchSettings {
+            samples: 0,
+            starts: 1,
+        }
+    }
+}
+
 /// A minimax design problem.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Problem {
@@ -91,6 +112,7 @@ pub struct Problem {
     pub scenarios: Vec<Scenario>,
     pub objective: ObjectiveKind,
     pub limits: ConstraintLimits,
+    pub search: SearchSettings,
 }
 
 /// Nominal fastener values of the default model (SI).
@@ -140,6 +162,7 @@ impl Problem {
             limits: ConstraintLimits {
                 rail_deflection_mm: Some([0.5, 2.0]),
             },
+            search: SearchSettings::default(),
         }
     }
 

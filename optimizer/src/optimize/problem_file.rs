@@ -1,7 +1,7 @@
 //! The problem file (TOML). Every table rejects unknown keys; errors name the key, the value and
 //! what is allowed. [`DEFAULT_PROBLEM_TOML`] is the built-in problem written out.
 
-use super::problem::{ConstraintLimits, DesignVariable, ObjectiveKind, Problem, Scenario};
+use super::problem::{ConstraintLimits, DesignVariable, ObjectiveKind, Problem, Scenario, SearchSettings};
 use serde::Deserialize;
 
 /// The built-in problem ([`Problem::default_fastener`]) as a problem file.
@@ -39,6 +39,14 @@ kind = "damping_ratio"
 [constraints]
 # static rail deflection under the wheel load, mm
 rail_deflection_mm = [0.5, 2.0]
+
+[search]
+# space-filling sample evaluated before the local search: the 2^n corners of the box first
+# when they all fit, then Halton points (0: none)
+samples = 0
+# local runs, from the best candidates at least 0.25 apart in unit variables (initial point
+# and sample); the best optimum wins
+starts = 1
 "#;
 
 /// What is wrong with a problem file.
@@ -92,6 +100,8 @@ pub enum ProblemError {
     },
     #[error("the problem needs at least one design variable and one scenario")]
     Empty,
+    #[error("search: starts = {starts} is not allowed with samples = {samples}; allowed: 1 to samples + 1")]
+    Starts { starts: usize, samples: usize },
 }
 
 #[derive(Deserialize)]
@@ -102,6 +112,7 @@ struct RawProblem {
     scenario: Vec<toml::Table>,
     objective: Option<RawObjective>,
     constraints: Option<ConstraintLimits>,
+    search: Option<SearchSettings>,
 }
 
 #[derive(Deserialize)]
@@ -224,11 +235,19 @@ impl Problem {
         if design.is_empty() || scenarios.is_empty() {
             return Err(ProblemError::Empty);
         }
+        let search = raw.search.unwrap_or_default();
+        if search.starts == 0 || search.starts > search.samples + 1 {
+            return Err(ProblemError::Starts {
+                starts: search.starts,
+                samples: search.samples,
+            });
+        }
         Ok(Problem {
             design,
             scenarios,
             objective,
             limits,
+            search,
         })
     }
 

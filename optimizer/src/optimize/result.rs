@@ -31,6 +31,9 @@ pub struct PointReport {
     #[serde(skip_serializing_if = "BTreeMap::is_empty")]
     pub constraints: BTreeMap<String, f64>,
     pub worst_mode: Option<WorstMode>,
+    /// Largest normalized constraint violation (0 when feasible).
+    #[serde(skip)]
+    pub violation: f64,
 }
 
 impl PointReport {
@@ -55,6 +58,7 @@ impl PointReport {
             scenario_objectives: p.per_scenario.clone(),
             constraints: p.constraint_values.iter().cloned().collect(),
             worst_mode,
+            violation: p.violation(),
         }
     }
 }
@@ -98,6 +102,33 @@ pub struct OptimizationResult {
     pub history: Vec<f64>,
     /// `null` when not asked for.
     pub full_model_check: Option<ModelCheck>,
+    /// The global phase, when the problem asks for one (`[search]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub search: Option<SearchReport>,
+}
+
+/// The global phase of a result: the sample and the local run from each start.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SearchReport {
+    /// Sample points besides the initial point.
+    pub samples: usize,
+    /// Model evaluations of the sample, the initial point included.
+    pub sample_evaluations: usize,
+    /// Which start (1-based) gave the optimum.
+    pub winner: usize,
+    pub starts: Vec<StartReport>,
+}
+
+/// One local run of the global phase.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StartReport {
+    /// Design variable name → start value (SI).
+    pub start: BTreeMap<String, f64>,
+    pub start_objective: f64,
+    pub optimum_objective: f64,
+    pub evaluations: usize,
+    pub iterations: usize,
+    pub converged: bool,
 }
 
 pub(crate) struct ResultBuilder<'a> {
@@ -136,6 +167,7 @@ impl ResultBuilder<'_> {
             stop_reason: self.stop_reason.into(),
             history: self.history,
             full_model_check: None,
+            search: None,
         }
     }
 }

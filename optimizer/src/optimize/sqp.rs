@@ -13,7 +13,7 @@
 //! Stops when the predicted reduction $\phi(z) - m(d) \le$ `pred_tol`·(1 + |φ|) (first-order
 //! stationarity of the minimax model) or when Δ < `radius_min`.
 
-use super::objective::{evaluate_point, Constraint, Piece, PointEval};
+use super::objective::{evaluate_point, Constraint, FlaggedGradients, Piece, PointEval};
 use super::problem::Problem;
 use super::qp::{self, Cut, Subproblem};
 use super::result::{OptimizationResult, ResultBuilder};
@@ -28,8 +28,10 @@ pub struct SqpOptions {
     pub radius0: f64,
     pub radius_min: f64,
     pub radius_max: f64,
-    /// Tolerance on the predicted reduction, relative to 1 + |φ|. Default 1e-5: for the damping
-    /// objective that is 1e-5 in ζ, well below the reduced model's accuracy (5e-4).
+    /// Tolerance on the predicted reduction, relative to 1 + |φ|. Default 1e-6: for the damping
+    /// objective that is 1e-6 in ζ, a thousandth of the worst ζ of a typical design (1e-3) and far
+    /// below the reduced model's accuracy (5e-4), so that runs from different starts, and other
+    /// methods, are compared on their converged values rather than on where each stopped.
     pub pred_tol: f64,
     /// Extra margin τ (objective units) of the near-active set. Default 1e-3.
     pub active_abs: f64,
@@ -37,7 +39,8 @@ pub struct SqpOptions {
     pub penalty: f64,
     /// Acceptance ratio η. Default 0.05.
     pub eta: f64,
-    /// Central-difference step (unit variables) for modes flagged near coalescence. Default 1e-4.
+    /// Central-difference step (unit variables) for modes flagged near coalescence, taken for
+    /// those within `active_abs` of the worst case. Default 1e-4.
     pub fd_step: f64,
     /// Initial model Hessian B₀ = b₀ I; `bfgs` turns the damped-BFGS update on. Defaults 1e-3, true.
     pub hessian0: f64,
@@ -53,7 +56,7 @@ impl Default for SqpOptions {
             radius0: 0.1,
             radius_min: 1e-5,
             radius_max: 0.5,
-            pred_tol: 1e-5,
+            pred_tol: 1e-6,
             active_abs: 1e-3,
             penalty: 10.0,
             eta: 0.05,
@@ -61,6 +64,16 @@ impl Default for SqpOptions {
             hessian0: 1e-3,
             bfgs: true,
             feas_tol: 1e-6,
+        }
+    }
+}
+
+impl SqpOptions {
+    /// The gradients of flagged modes: central differences for those in the near-active margin.
+    pub fn flagged(&self) -> FlaggedGradients {
+        FlaggedGradients {
+            step: self.fd_step,
+            window: self.active_abs,
         }
     }
 }
@@ -138,7 +151,7 @@ pub fn minimize_sqp_with(
     let n = problem.design.len();
     let x0: Vec<f64> = problem.design.iter().map(|d| d.initial).collect();
     let z0 = problem.to_unit(&x0);
-    let mut cur = evaluate_point(model, problem, constraints, &z0, true, opts.fd_step)?;
+    let mut cur = evaluate_point(model, problem, constraints, &z0, Some(opts.flagged()))?;
     let initial = cur.clone();
     let mut history = vec![cur.objective];
     let mut b = identity(n, opts.hessian0);
@@ -193,7 +206,7 @@ pub fn minimize_sqp_with(
             .zip(&step.d)
             .map(|(z, d)| (z + d).clamp(0.0, 1.0))
             .collect();
-        let trial = evaluate_point(model, problem, constraints, &z_new, true, opts.fd_step)?;
+        let trial = evaluate_point(model, problem, constraints, &z_new, Some(opts.flagged()))?;
         let ratio = (phi - trial.merit(opts.penalty)) / pred;
         let dn = norm_inf(&step.d);
         let accepted = ratio >= opts.eta;
