@@ -11,15 +11,23 @@ reset(): start values, initialization, one step, outputs.
 
 Methods:
 
-  wheelrail        ``wheelrail optimize --fmu FMU [--problem FILE] --json -`` (trust-region SQP,
-                   sensitivities by central differences through the FMU)
+  wheelrail        ``wheelrail optimize --reduced R --problem FILE --samples N --starts N --json -``
+                   on the FMU's own reduced model R (from its resources/), with wheelrail's
+                   eigenvalue sensitivities: the global phase (corners and Halton points), then
+                   the trust-region SQP. Its optimum is evaluated again through the FMU, and that
+                   value is the one in the table. Left out (--no-native) for an FMU without a
+                   reduced model of wheelrail's.
+  wheelrail_fmu    ``wheelrail optimize --fmu FMU [--problem FILE] --samples N --starts N --json -``
+                   (the same method as a black box: sensitivities by central differences through
+                   the FMU)
   differential_evolution   scipy.optimize.differential_evolution in z, fixed --seed,
                    polish=False, the start point in the initial population
   nelder_mead      scipy.optimize.minimize(method="Nelder-Mead") in z from the start point,
                    bounded, initial simplex of edge 0.1 (as wheelrail's own Nelder-Mead)
 
-Evaluations are FMU runs: one per scenario and design point, finite differences included
-(wheelrail's count). The table (method, evaluations, best objective, optimum parameters) is
+Evaluations are model evaluations: one per scenario and design point, finite differences
+included (wheelrail's count); FMU runs for every method but ``wheelrail``, whose evaluations are
+of the reduced model the FMU wraps. The table (method, evaluations, best objective, optimum parameters) is
 printed and written to --out as compare_optimizers.csv and compare_optimizers.json (with the
 initial objective, the settings and each method's best-so-far history).
 
@@ -39,7 +47,9 @@ import math
 import os
 import subprocess
 import sys
+import tempfile
 import time
+import zipfile
 
 try:
     import tomllib
@@ -161,8 +171,9 @@ class Objective:
         self.evaluations, self.calls, self.history = 0, 0, []
 
 
-def run_wheelrail(binary, fmu_path, problem_path):
-    cmd = [binary, "optimize", "--fmu", fmu_path, "--json", "-"]
+def run_wheelrail(binary, source, problem_path, search):
+    """``wheelrail optimize`` on `source` (["--fmu", F] or ["--reduced", R, "--no-full-check"])."""
+    cmd = [binary, "optimize", *source, "--json", "-", "--samples", str(search[0]), "--starts", str(search[1])]
     if problem_path:
         cmd += ["--problem", problem_path]
     t = time.perf_counter()
@@ -197,6 +208,25 @@ def check_same_problem(problem, result):
                          f"initial {problem.initial}, kind {problem.kind}")
 
 
+def reduced_model_of(fmu_path, directory):
+    """The FMU's resources/reduced.wrm, extracted to `directory`; None if it has none."""
+    with zipfile.ZipFile(fmu_path) as z:
+        if "resources/reduced.wrm" not in z.namelist():
+            return None
+        return z.extract("resources/reduced.wrm", directory)
+
+
+def wheelrail_row(method, result, seconds, problem):
+    x = [result["optimum"]["parameters"][name] for name in problem.names]
+    details = {"iterations": result["iterations"], "converged": result["converged"],
+               "stop_reason": result["stop_reason"]}
+    if "search" in result:
+        details["search"] = result["search"]
+    return {"method": method, "evaluations": result["evaluations"],
+            "best_objective": result["optimum"]["objective"], "parameters": dict(zip(problem.names, x)),
+            "seconds": seconds, "history": result["history"], "details": details}
+
+
 def initial_simplex(z0, edge=0.1):
     s = [np.array(z0, dtype=float)]
     for i in range(len(z0)):
@@ -223,7 +253,14 @@ def main(argv=None):
                         "scipy's 0.01 stops at once where the objective varies by less than 1 %% over the box)")
     p.add_argument("--nm-maxfev", type=int, default=400,
                    help="Nelder-Mead design points at most (default 400, as wheelrail's Nelder-Mead)")
+    p.add_argument("--samples", type=int, default=32,
+                   help="wheelrail's global phase: sample points (default 32: the 16 corners of four "
+                        "variables and 16 Halton points)")
+    p.add_argument("--starts", type=int, default=1, help="wheelrail's local runs (default 1)")
+    p.add_argument("--no-native", action="store_true",
+                   help="leave out the run on the FMU's reduced model (wheelrail's own sensitivities)")
     a = p.parse_args(argv)
+    search = (a.samples, a.starts)
 
     if a.problem:
         with open(a.problem) as f:
@@ -240,14 +277,25 @@ def main(argv=None):
         f0 = objective.at_x(problem.initial)
         rows = []
 
-        result, seconds = run_wheelrail(a.wheelrail, a.fmu, a.problem)
+        reduced = None if a.no_native else reduced_model_of(a.fmu, a.out)
+        if reduced is not None:
+            problem_path = a.problem
+            if not problem_path:
+                problem_path = os.path.join(a.out, "problem.toml")
+                with open(problem_path, "w") as f:
+                    f.write(DEFAULT_PROBLEM)
+            result, seconds = run_wheelrail(a.wheelrail, ["--reduced", reduced, "--no-full-check"],
+                                            problem_path, search)
+            check_same_problem(problem, result)
+            row = wheelrail_row("wheelrail", result, seconds, problem)
+            # The table holds what the FMU gives at the optimum, as for the other methods.
+            row["details"]["reduced_model_objective"] = row["best_objective"]
+            row["best_objective"] = objective.at_x([row["parameters"][n] for n in problem.names])
+            rows.append(row)
+
+        result, seconds = run_wheelrail(a.wheelrail, ["--fmu", a.fmu], a.problem, search)
         check_same_problem(problem, result)
-        x = [result["optimum"]["parameters"][name] for name in problem.names]
-        rows.append({"method": "wheelrail", "evaluations": result["evaluations"],
-                     "best_objective": result["optimum"]["objective"], "parameters": dict(zip(problem.names, x)),
-                     "seconds": seconds, "history": result["history"],
-                     "details": {"iterations": result["iterations"], "converged": result["converged"],
-                                 "stop_reason": result["stop_reason"]}})
+        rows.append(wheelrail_row("wheelrail_fmu", result, seconds, problem))
 
         objective.reset_counts()
         t = time.perf_counter()
@@ -293,7 +341,8 @@ def main(argv=None):
                     "initial": problem.initial, "scenarios": problem.scenarios, "objective": problem.kind},
         "initial_objective": f0,
         "settings": {"seed": a.seed, "de_popsize": a.de_popsize, "de_maxiter": a.de_maxiter, "de_tol": a.de_tol,
-                     "nm_maxfev": a.nm_maxfev, "step_size": STEP_SIZE},
+                     "nm_maxfev": a.nm_maxfev, "step_size": STEP_SIZE, "samples": a.samples,
+                     "starts": a.starts},
         "methods": rows,
     }
     with open(os.path.join(a.out, "compare_optimizers.json"), "w") as f:

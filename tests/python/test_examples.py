@@ -233,7 +233,7 @@ def test_braking_with_fmi3_and_a_step_limit(tmp_path):
 # ---- compare_optimizers.py --------------------------------------------------------------------
 
 BIN = os.environ.get("WHEELRAIL_BIN") or os.path.join(ROOT, "target", "release", "wheelrail")
-METHODS = ["wheelrail", "differential_evolution", "nelder_mead"]
+METHODS = ["wheelrail", "wheelrail_fmu", "differential_evolution", "nelder_mead"]
 # The growth rate responds to every fastener variable of the synthetic model (the damping ratio
 # barely does): the optimizers have something to find.
 GROWTH_PROBLEM = """
@@ -268,7 +268,7 @@ def comparisons(tmp_path_factory):
             continue
         d = tmp_path_factory.mktemp(f"compare{version}")
         args = ["--fmu", FMUS[version], "--out", d, "--wheelrail", BIN, "--de-popsize", 5,
-                "--de-maxiter", 4, "--nm-maxfev", 60]
+                "--de-maxiter", 4, "--nm-maxfev", 60, "--samples", 6, "--starts", 2]
         problem = None
         if version == 2:
             problem = GROWTH_PROBLEM
@@ -327,7 +327,10 @@ def test_every_method_is_no_worse_than_the_start_and_reports_what_the_fmu_gives(
             assert objective.at_x(x) == pytest.approx(r["best_objective"], rel=1e-12), r["method"]
             history = r["history"]
             assert all(b <= a for a, b in zip(history, history[1:])), r["method"]
-            assert history[-1] == pytest.approx(r["best_objective"], rel=1e-12)
+            # wheelrail's own run reports the reduced model's value, the table the FMU's
+            reported = r["details"].get("reduced_model_objective", r["best_objective"])
+            assert history[-1] == pytest.approx(reported, rel=1e-12)
+            assert reported == pytest.approx(r["best_objective"], rel=1e-9), r["method"]
 
 
 @pytest.mark.parametrize("version", [2, 3])
@@ -339,6 +342,14 @@ def test_wheelrail_needs_fewer_fmu_runs_than_differential_evolution(comparisons,
     de = rows["differential_evolution"]
     assert de["evaluations"] == de["details"]["objective_calls"] * scenarios
     assert 0 < rows["wheelrail"]["evaluations"] < de["evaluations"]
+    # the global phase: the initial point and 6 sample points, one run per scenario each, then
+    # two local runs; the evaluations count them all
+    for method in ("wheelrail", "wheelrail_fmu"):
+        search = rows[method]["details"]["search"]
+        assert search["sample_evaluations"] == 7 * scenarios, method
+        assert len(search["starts"]) == 2, method
+        runs = sum(s["evaluations"] for s in search["starts"])
+        assert rows[method]["evaluations"] == search["sample_evaluations"] + runs, method
 
 
 def test_comparison_on_the_growth_problem_improves_on_the_start(comparisons):

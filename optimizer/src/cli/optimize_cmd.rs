@@ -73,14 +73,16 @@ pub fn optimize(
     full_check: bool,
 ) -> Result<OptimizationResult, CliError> {
     let progress = progress_printer();
-    let system = build_system(&model.params, &|_| {}).map_err(CliError::failure)?;
-    let w0 = rail_deflection_mm(&system, &model.params).map_err(CliError::failure)?;
-    progress(&format!(
-        "static rail deflection at the nominal point: {w0:.3} mm"
-    ));
-    let constraints: Vec<_> = rail_deflection_constraint(problem, model, w0)
-        .into_iter()
-        .collect();
+    let mut constraints = Vec::new();
+    // The finite-element track is assembled only for a problem that constrains its deflection.
+    if problem.limits.rail_deflection_mm.is_some() {
+        let system = build_system(&model.params, &|_| {}).map_err(CliError::failure)?;
+        let w0 = rail_deflection_mm(&system, &model.params).map_err(CliError::failure)?;
+        progress(&format!(
+            "static rail deflection at the nominal point: {w0:.3} mm"
+        ));
+        constraints.extend(rail_deflection_constraint(problem, model, w0));
+    }
     let stability = ReducedStability::new(reduced);
     let mut result = minimize(&stability, problem, &constraints, &SqpOptions::default(), &|e| {
         if let Some(line) = event_line(e) {
