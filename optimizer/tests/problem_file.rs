@@ -92,7 +92,10 @@ fn search_settings_are_read_and_checked() {
     assert_eq!((p.search.samples, p.search.starts), (16, 3));
     let p = Problem::from_toml(&format!("{MINIMAL}[search]\nsamples = 4\n")).unwrap();
     assert_eq!((p.search.samples, p.search.starts), (4, 1));
-    assert_eq!(Problem::from_toml(MINIMAL).unwrap().search, SearchSettings::default());
+    assert_eq!(
+        Problem::from_toml(MINIMAL).unwrap().search,
+        SearchSettings::default()
+    );
     let e = err(&format!("{MINIMAL}[search]\nsamples = 2\nstarts = 4\n"));
     assert!(
         e.contains("starts = 4") && e.contains("samples = 2") && e.contains("1 to samples + 1"),
@@ -103,7 +106,10 @@ fn search_settings_are_read_and_checked() {
     let e = err(&format!("{MINIMAL}[search]\nsamples = -3\n"));
     assert!(e.contains("samples") && e.contains("-3"), "{e}");
     let e = err(&format!("{MINIMAL}[search]\nrestarts = 2\n"));
-    assert!(e.contains("unknown field `restarts`") && e.contains("starts"), "{e}");
+    assert!(
+        e.contains("unknown field `restarts`") && e.contains("starts"),
+        "{e}"
+    );
 }
 
 #[test]

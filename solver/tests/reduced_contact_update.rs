@@ -294,7 +294,7 @@ fn modal_form_against_series(model: &ReducedModel, base: &ContactBase, p: &Param
     let mut zeta = form.coordinates(&eta);
     let mut worst = 0.0f64;
     for _ in 0..50 {
-        assert!(dynamics.step(&mut eta, &r, h).expect("series step"));
+        assert!(dynamics.step(&mut eta, &r, h, true).expect("series step"));
         assert!(form.step(&mut zeta, &r, h));
         let by_form = form.base_coordinates(&zeta);
         let size = eta.iter().map(|e| e.norm_sqr()).sum::<f64>().sqrt();

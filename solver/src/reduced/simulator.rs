@@ -124,6 +124,9 @@ struct Updated {
     dynamics: Box<ContactDynamics>,
     /// Steps taken by the Taylor series since the point became current.
     series_steps: usize,
+    /// The held base coordinates are the end of a series step of these dynamics, their removed
+    /// part projected out already (the next step need not project them first).
+    projected: bool,
     form: UpdateForm,
 }
 
@@ -235,9 +238,10 @@ impl Simulator {
                 self.make_current(next, model);
             }
         }
-        if let (Some(_), Held::Physical(x), Some(base)) = (&self.updated, &self.held, &self.base) {
+        if let (Some(u), Held::Physical(x), Some(base)) = (&mut self.updated, &self.held, &self.base) {
             if !x.is_empty() {
                 self.held = Held::Base(base.coordinates(model, x)?);
+                u.projected = false;
             }
         }
         match (&self.updated, &self.current) {
@@ -249,9 +253,10 @@ impl Simulator {
 
     /// Moves a state held in the current update's modal form to the base's coordinates.
     fn leave_update_form(&mut self) {
-        if let (Held::Roots(zeta), Some(u)) = (&self.held, &self.updated) {
+        if let (Held::Roots(zeta), Some(u)) = (&self.held, &mut self.updated) {
             if let UpdateForm::Built(form) = &u.form {
                 self.held = Held::Base(form.base_coordinates(zeta));
+                u.projected = false;
             }
         }
     }
@@ -320,6 +325,7 @@ impl Simulator {
             key: key.clone(),
             dynamics: Box::new(dynamics),
             series_steps: 0,
+            projected: false,
             form: UpdateForm::Pending,
         })
     }
@@ -329,6 +335,7 @@ impl Simulator {
     /// becomes current again counts its series steps afresh before it enters its form.
     fn keep_update(&mut self, mut old: Updated) {
         old.series_steps = 0;
+        old.projected = false;
         self.kept_updates.push(old);
         if self.kept_updates.len() > KEPT_UPDATES {
             self.kept_updates.remove(0);
@@ -493,9 +500,10 @@ impl Simulator {
         };
         let series = updated.series_steps < SERIES_STEPS;
         if series {
-            if !updated.dynamics.step(eta, r, h)? {
+            if !updated.dynamics.step(eta, r, h, updated.projected)? {
                 return Ok(false);
             }
+            updated.projected = true;
             updated.series_steps += 1;
             if updated.series_steps < SERIES_STEPS {
                 return Ok(true);
@@ -521,7 +529,11 @@ impl Simulator {
                 Ok(stepped)
             }
             _ if series => Ok(true),
-            _ => updated.dynamics.step(eta, r, h),
+            _ => {
+                let stepped = updated.dynamics.step(eta, r, h, updated.projected)?;
+                updated.projected |= stepped;
+                Ok(stepped)
+            }
         }
     }
 

@@ -323,8 +323,8 @@ impl UpdateModalForm {
         let (mut free, mut forced) = (eta.clone(), vec![zero; np]);
         let stepped = self.advance(&mut free_zeta, &none, &decay, &gain)
             && self.advance(&mut forced_zeta, &unit, &decay, &gain)
-            && dynamics.step(&mut free, &none, h)?
-            && dynamics.step(&mut forced, &unit, h)?;
+            && dynamics.step(&mut free, &none, h, false)?
+            && dynamics.step(&mut forced, &unit, h, false)?;
         if !stepped {
             return Err(ReducedError::Eigen(
                 "contact update: the check's steps overflowed".into(),

@@ -415,14 +415,24 @@ impl ContactDynamics {
         if d == 0 {
             return;
         }
-        let coords: Vec<c64> = self
-            .removed_left
-            .chunks_exact(np)
-            .map(|row| row.iter().zip(eta.iter()).map(|(l, e)| l * e).sum())
-            .collect();
-        for (e, row) in eta.iter_mut().zip(self.removed_right.chunks_exact(d)) {
-            *e -= row.iter().zip(&coords).map(|(r, c)| r * c).sum::<c64>();
-        }
+        let one = c64::new(1.0, 0.0);
+        let mut coords = Mat::<c64>::zeros(d, 1);
+        matmul(
+            coords.as_mut(),
+            Accum::Replace,
+            MatRef::from_row_major_slice(&self.removed_left, d, np),
+            MatRef::from_column_major_slice(eta, np, 1),
+            one,
+            Par::Seq,
+        );
+        matmul(
+            MatMut::from_column_major_slice_mut(eta, np, 1),
+            Accum::Add,
+            MatRef::from_row_major_slice(&self.removed_right, np, d),
+            coords.as_ref(),
+            -one,
+            Par::Seq,
+        );
     }
 
     /// The contact displacements $A^T\eta$ (real) of the upper coordinates `v`.
@@ -462,8 +472,9 @@ impl ContactDynamics {
 
     /// One step of size `h` (s) with the inputs `r` (m) held constant. Returns false, and keeps
     /// `eta`, when the new state would not be finite; an error when the series does not converge
-    /// even in short substeps.
-    pub fn step(&self, eta: &mut [c64], r: &[f64], h: f64) -> Result<bool, ReducedError> {
+    /// even in short substeps. `projected`: `eta` has no part in the removed roots' span (it is
+    /// the end of a step of these dynamics), so the step need not project it first.
+    pub fn step(&self, eta: &mut [c64], r: &[f64], h: f64, projected: bool) -> Result<bool, ReducedError> {
         let force: Vec<c64> = self
             .upper
             .iter()
@@ -475,7 +486,7 @@ impl ContactDynamics {
         let by_removed = (h * self.radius / PROJECT_THETA).ceil();
         let substeps = by_retained.max(by_removed).max(1.0) as usize;
         for refine in [1, 4, 16] {
-            if let Some(next) = self.series_steps(eta, &force, h, substeps * refine) {
+            if let Some(next) = self.series_steps(eta, &force, h, substeps * refine, projected) {
                 if next.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
                     return Ok(false);
                 }
@@ -491,12 +502,21 @@ impl ContactDynamics {
 
     /// `eta` advanced over `h` in `substeps` Taylor substeps with the (upper) forcing `force`, or
     /// None when a substep's series does not converge within [`MAX_TERMS`].
-    fn series_steps(&self, eta: &[c64], force: &[c64], h: f64, substeps: usize) -> Option<Vec<c64>> {
+    fn series_steps(
+        &self,
+        eta: &[c64],
+        force: &[c64],
+        h: f64,
+        substeps: usize,
+        projected: bool,
+    ) -> Option<Vec<c64>> {
         let zero = c64::new(0.0, 0.0);
         let nu = self.upper.len();
         let tau = h / substeps as f64;
         let mut full = eta.to_vec();
-        self.project(&mut full);
+        if !projected {
+            self.project(&mut full);
+        }
         let mut state: Vec<c64> = self.upper.iter().map(|&i| full[i]).collect();
         let (mut term, mut next) = (vec![zero; nu], vec![zero; nu]);
         let norm = |v: &[c64]| v.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt();
