@@ -24,7 +24,6 @@
 //! coalescence), whose vectors are ill conditioned, fail it, and the point keeps the series.
 
 use super::local::LocalSums;
-use super::modes::coincident_share;
 use super::roots::{product, solve_small, Root};
 use super::stepping::{biorthonormalize, ContactDynamics};
 use super::ContactBase;
@@ -108,12 +107,7 @@ impl ContactBase {
             .zip(left.par_chunks_mut(np))
             .enumerate()
             .try_for_each(|(k, (v, xi))| -> Result<(), ReducedError> {
-                let root = &kept[k];
-                let own = [root.pole];
-                let group: &[usize] = root.group.map_or(&own, |g| &dynamics.groups[g]);
-                let share = coincident_share(&kept, k);
-                let found = self.root_vectors(root.value, group, share, local.as_ref(), &change)?;
-                let (rv, lv) = self.refine(root.value, group, local.as_ref(), &change.b, found)?;
+                let (rv, lv) = self.refined_vectors(&kept, k, &dynamics.groups, local.as_ref(), &change)?;
                 v.copy_from_slice(&rv);
                 xi.copy_from_slice(&lv);
                 Ok(())

@@ -131,14 +131,7 @@ impl ContactBase {
         // The removed roots' vectors, independent of each other: in parallel.
         let vectors: Vec<(Vec<c64>, Vec<c64>)> = (0..d)
             .into_par_iter()
-            .map(|k| {
-                let root = &removed[k];
-                let own = [root.pole];
-                let group: &[usize] = root.group.map_or(&own, |g| &found.groups[g]);
-                let share = coincident_share(&removed, k);
-                let vectors = self.root_vectors(root.value, group, share, local.as_ref(), &change)?;
-                self.refine(root.value, group, local.as_ref(), &change.b, vectors)
-            })
+            .map(|k| self.refined_vectors(&removed, k, &found.groups, local.as_ref(), &change))
             .collect::<Result<_, _>>()?;
         let right = Mat::<c64>::from_fn(np, d, |i, k| vectors[k].0[i]);
         let mut left = Mat::<c64>::from_fn(np, d, |i, k| vectors[k].1[i]);
@@ -254,6 +247,24 @@ impl ContactBase {
         });
         let out = product(self.right.as_ref(), coords.as_ref());
         (0..2 * n).map(|r| out[(r % n, r / n)].re).collect()
+    }
+
+    /// Right and left vectors of `roots[k]` (its group among `groups`, its share of a pole it
+    /// coincides with), refined by [`ContactBase::refine`].
+    pub(super) fn refined_vectors(
+        &self,
+        roots: &[Root],
+        k: usize,
+        groups: &[Vec<usize>],
+        local: Option<&LocalSums<'_>>,
+        change: &Change,
+    ) -> Result<(Vec<c64>, Vec<c64>), ReducedError> {
+        let root = &roots[k];
+        let own = [root.pole];
+        let group: &[usize] = root.group.map_or(&own, |g| &groups[g]);
+        let share = coincident_share(roots, k);
+        let found = self.root_vectors(root.value, group, share, local, change)?;
+        self.refine(root.value, group, local, &change.b, found)
     }
 
     /// Right and left vectors of the changed problem at root `s` of `group` (module docs),
