@@ -119,8 +119,8 @@ fn a_held_contact_update_steps_in_its_modal_form_like_the_full_preparation() {
         matches!(fast.update_form(), Some(Err(_))),
         "the first steps take the series"
     );
-    // Long enough for the form to be built, checked and used for most of the steps.
-    for block in 0..10 {
+    // Long enough for the form to be built (after 256 series steps), checked and used.
+    for block in 0..20 {
         both(&mut fast, &mut full, &held, 20);
         let error = state_difference(&fast, &full);
         assert!(
@@ -134,7 +134,7 @@ fn a_held_contact_update_steps_in_its_modal_form_like_the_full_preparation() {
         }
     }
     let Some(Ok(roots)) = fast.update_form() else {
-        panic!("no modal form after 200 steps: {:?}", fast.update_form());
+        panic!("no modal form after 400 steps: {:?}", fast.update_form());
     };
     // One root per conjugate pair below the truncation (40 coordinates: at most 40).
     assert!(roots > 0 && roots <= model.size(), "{roots} roots");
@@ -150,7 +150,7 @@ fn a_held_contact_update_steps_in_its_modal_form_like_the_full_preparation() {
     both(&mut fast, &mut full, &held, 10);
     assert!(matches!(fast.update_form(), Some(Ok(_))));
     assert!(state_difference(&fast, &full) < 1e-8);
-    both(&mut fast, &mut full, &held, 50);
+    both(&mut fast, &mut full, &held, 300);
     let error = state_difference(&fast, &full);
     assert!(error < 1e-8, "after a return: state differs by {error:.1e}");
     assert_eq!(

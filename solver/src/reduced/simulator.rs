@@ -38,10 +38,11 @@ const KEPT_BYTES: usize = 512 << 20;
 /// removed roots' vectors and the inputs, O(N) columns).
 const KEPT_UPDATES: usize = 8;
 /// Steps by the Taylor series at one contact update after which its modal form is built. The
-/// build costs about 50 series steps on the default model (about 30 on the short track): a
-/// point held briefly pays nothing for it, and one held longer at most about 2.5 times what the
-/// series alone would have cost it, however long it is held.
-const SERIES_STEPS: usize = 32;
+/// build costs about 390 series steps on the default model (0.15 s against 0.39 ms; about 50
+/// on the 40-coordinate synthetic model): a point held briefly pays nothing for it, and one
+/// held longer at most about 2.5 times what the series alone would have cost it, however long
+/// it is held.
+const SERIES_STEPS: usize = 256;
 /// The modal forms of kept updates are kept within this memory (bytes; two R × 2N complex
 /// matrices each, 62 MB on the default model), the most recently used first: a return to a
 /// point held before then enters its form instead of building it again.
