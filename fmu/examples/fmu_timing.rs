@@ -1,5 +1,5 @@
 //! Times the FMU through the importer: instantiate + initialize, DoStep with constant inputs, the
-//! first change of μ, DoStep with μ new at every step, constant inputs again, μ alternating
+//! first change of μ, DoStep with μ new at every step, 400 steps at constant inputs again, μ alternating
 //! between two values seen before, and the same two values held for 50 steps each in turn, for
 //! the synthetic model of the given basis size (default 40) or for a reduced-model file
 //! (`wheelrail reduce --out FILE.wrm`).
@@ -65,9 +65,10 @@ fn main() {
         t += h;
     }
     let changing = s.elapsed() / changes;
-    // Constant inputs again, now at a point reached by an update: the first steps by the
-    // update's Taylor series, one of them also builds the update's modal form, the rest step in it.
-    let held = steps as usize;
+    // Constant inputs again, now at a point reached by an update: the first 256 steps by the
+    // update's Taylor series, the last of them also builds the update's modal form, the rest
+    // step in it.
+    let held = 2 * steps as usize;
     let mut each = Vec::with_capacity(held);
     for _ in 0..held {
         let s = Instant::now();
@@ -116,7 +117,7 @@ fn main() {
     println!("DoStep, mu new every step: {changing:?}");
     println!(
         "DoStep, constant inputs at an updated point: {before_build:?} (first {build} steps), \
-         {:?} (step {}, the slowest), {after_build:?} (the {} after it), {constant_update:?} (mean of {steps})",
+         {:?} (step {}, the slowest), {after_build:?} (the {} after it), {constant_update:?} (mean of {held})",
         each[build],
         build + 1,
         held - build - 1
