@@ -44,7 +44,7 @@ fn with_search(
         problem.search.starts = n;
     }
     let s = problem.search;
-    if s.starts == 0 || s.starts > s.samples + 1 {
+    if !s.is_valid() {
         return Err(CliError::Input(format!(
             "--starts {} is not allowed with {} sample points; allowed: 1 to samples + 1 (raise --samples)",
             s.starts, s.samples
@@ -102,9 +102,9 @@ pub fn optimize(
 pub const FMU_NOT_CHECKED: &str =
     "the model is an FMU, optimized as a black box: there is no full model of it to confirm the optimum with";
 
-/// The problem for an FMU (before `--samples`, `--starts`). The rail-deflection constraint is computed from wheelrail's own
-/// finite-element track, which an FMU does not expose: the built-in problem goes without it, a
-/// problem file that asks for it is refused.
+/// The problem for an FMU (before `--samples`, `--starts`). The rail-deflection constraint is
+/// computed from wheelrail's own finite-element track, which an FMU does not expose: the
+/// built-in problem goes without it, a problem file that asks for it is refused.
 fn fmu_problem(path: Option<&Path>) -> Result<Problem, CliError> {
     let mut problem = load_problem(path)?;
     if problem.limits.rail_deflection_mm.is_some() {

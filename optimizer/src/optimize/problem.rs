@@ -96,6 +96,14 @@ pub struct SearchSettings {
     pub starts: usize,
 }
 
+impl SearchSettings {
+    /// At least one start, and no more than there are candidates (the samples and the initial
+    /// point).
+    pub fn is_valid(&self) -> bool {
+        self.starts >= 1 && self.starts <= self.samples + 1
+    }
+}
+
 impl Default for SearchSettings {
     fn default() -> Self {
         SearchSettings {

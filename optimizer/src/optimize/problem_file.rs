@@ -236,7 +236,7 @@ impl Problem {
             return Err(ProblemError::Empty);
         }
         let search = raw.search.unwrap_or_default();
-        if search.starts == 0 || search.starts > search.samples + 1 {
+        if !search.is_valid() {
             return Err(ProblemError::Starts {
                 starts: search.starts,
                 samples: search.samples,
