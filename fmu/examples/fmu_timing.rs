@@ -1,5 +1,5 @@
 //! Times the FMU through the importer: instantiate + initialize, DoStep with constant inputs, the
-//! first change of μ, DoStep with μ new at every step, 400 steps at constant inputs again, μ alternating
+//! first change of μ, DoStep with μ new at every step, 1600 steps at constant inputs again, μ alternating
 //! between two values seen before, and the same two values held for 50 steps each in turn, for
 //! the synthetic model of the given basis size (default 40) or for a reduced-model file
 //! (`wheelrail reduce --out FILE.wrm`).
@@ -65,10 +65,12 @@ fn main() {
         t += h;
     }
     let changing = s.elapsed() / changes;
-    // Constant inputs again, now at a point reached by an update: the first 256 steps by the
-    // update's Taylor series, the last of them also builds the update's modal form, the rest
-    // step in it.
-    let held = 2 * steps as usize;
+    // Constant inputs again, now at a point reached by an update (its first step was the last
+    // of the loop above): 1024 steps by the update's Taylor series while its modal form is built
+    // beside them (from the 16th on); the 1024th takes the form (waiting for it if it is not
+    // ready) and starts the state's entry into it, spread over 16 steps; the rest step in it.
+    let held = 8 * steps as usize;
+    let (join, entered) = (1024 - 2, 1024 - 2 + 16);
     let mut each = Vec::with_capacity(held);
     for _ in 0..held {
         let s = Instant::now();
@@ -76,11 +78,13 @@ fn main() {
         each.push(s.elapsed());
         t += h;
     }
-    let build = (0..held).max_by_key(|&k| each[k]).unwrap_or(0);
+    let over_1ms: Vec<String> = (0..held)
+        .filter(|&k| each[k].as_secs_f64() > 1e-3)
+        .map(|k| format!("step {}: {:?}", k + 2, each[k]))
+        .collect();
     let mean = |r: &[std::time::Duration]| r.iter().sum::<std::time::Duration>() / r.len().max(1) as u32;
-    let before_build = mean(&each[..build]);
-    let after_build = mean(&each[(build + 1).min(held)..]);
-    let constant_update = mean(&each);
+    let largest = |r: &[std::time::Duration]| r.iter().max().copied().unwrap_or_default();
+    let (series, entry, in_form) = (&each[..join], &each[join..entered], &each[entered..]);
     // A master that returns to a few points (dry and wet patches): μ alternates between two
     // values seen once before.
     for mu in [0.5, 0.6] {
@@ -116,11 +120,17 @@ fn main() {
     println!("DoStep, first change of mu (builds the base of the updates): {first_change:?}");
     println!("DoStep, mu new every step: {changing:?}");
     println!(
-        "DoStep, constant inputs at an updated point: {before_build:?} (first {build} steps), \
-         {:?} (step {}, the slowest), {after_build:?} (the {} after it), {constant_update:?} (mean of {held})",
-        each[build],
-        build + 1,
-        held - build - 1
+        "DoStep, constant inputs at an updated point (steps counted from the point's first): \
+         by the series {:?} (mean of {}, the largest {:?}); entering the form {:?} (mean of {}, the \
+         largest {:?}); in the form {:?} (mean of {}); over 1 ms: {over_1ms:?}",
+        mean(series),
+        series.len(),
+        largest(series),
+        mean(entry),
+        entry.len(),
+        largest(entry),
+        mean(in_form),
+        in_form.len()
     );
     println!("DoStep, mu alternating between two values seen before: {alternating:?}");
     println!(

@@ -119,8 +119,9 @@ fn a_held_contact_update_steps_in_its_modal_form_like_the_full_preparation() {
         matches!(fast.update_form(), Some(Err(_))),
         "the first steps take the series"
     );
-    // Long enough for the form to be built (after 256 series steps), checked and used.
-    for block in 0..20 {
+    // Long enough for the form to be built (beside the first 1024 series steps), checked,
+    // entered (over 16 more) and used.
+    for block in 0..55 {
         both(&mut fast, &mut full, &held, 20);
         let error = state_difference(&fast, &full);
         assert!(
@@ -134,14 +135,18 @@ fn a_held_contact_update_steps_in_its_modal_form_like_the_full_preparation() {
         }
     }
     let Some(Ok(roots)) = fast.update_form() else {
-        panic!("no modal form after 400 steps: {:?}", fast.update_form());
+        panic!("no modal form after 1100 steps: {:?}", fast.update_form());
     };
+    assert!(fast.in_update_form(), "the state entered the form");
     // One root per conjugate pair below the truncation (40 coordinates: at most 40).
     assert!(roots > 0 && roots <= model.size(), "{roots} roots");
-    // A state set from outside (an FMU state restored) enters the form again.
+    // A state set from outside (an FMU state restored) enters the form again, over 16 steps.
     let x = fast.state();
     fast.set_state(x);
-    both(&mut fast, &mut full, &held, 10);
+    both(&mut fast, &mut full, &held, 1);
+    assert!(!fast.in_update_form(), "the entry starts afresh");
+    both(&mut fast, &mut full, &held, 19);
+    assert!(fast.in_update_form(), "the state entered the form again");
     assert!(state_difference(&fast, &full) < 1e-8);
     assert_eq!(fast.update_forms_built(), 1);
     // Leaving the point and coming back: the state leaves the form, steps by the series again at
@@ -150,7 +155,10 @@ fn a_held_contact_update_steps_in_its_modal_form_like_the_full_preparation() {
     both(&mut fast, &mut full, &held, 10);
     assert!(matches!(fast.update_form(), Some(Ok(_))));
     assert!(state_difference(&fast, &full) < 1e-8);
-    both(&mut fast, &mut full, &held, 300);
+    both(&mut fast, &mut full, &held, 10);
+    assert!(!fast.in_update_form(), "a return steps by the series at first");
+    both(&mut fast, &mut full, &held, 1100);
+    assert!(fast.in_update_form(), "then enters the kept form");
     let error = state_difference(&fast, &full);
     assert!(error < 1e-8, "after a return: state differs by {error:.1e}");
     assert_eq!(
@@ -158,4 +166,44 @@ fn a_held_contact_update_steps_in_its_modal_form_like_the_full_preparation() {
         1,
         "the kept form is entered, not built again"
     );
+}
+
+#[test]
+fn modal_forms_built_beside_the_steps_give_the_results_of_forms_built_in_place() {
+    let (model, at) = truncated_model();
+    let (start, held) = (at(0.3, true, 1.0), at(0.45, true, 1.1));
+    let r = [1e-6, -2e-6, 5e-7, 0.0];
+    let h = 2e-4;
+    let mut beside = Simulator::new();
+    let mut in_place = Simulator::new().without_background_builds();
+    for sim in [&mut beside, &mut in_place] {
+        sim.set_state(spread_state(model.size()));
+        assert!(sim.step(&model, &start, &r, h).unwrap());
+    }
+    let mut copy = None;
+    for k in 0..1100 {
+        for sim in [&mut beside, &mut in_place] {
+            assert!(sim.step(&model, &held, &r, h).unwrap());
+        }
+        if k == 100 {
+            // A copy taken while the form is being built builds its own when it needs it.
+            copy = Some(beside.clone());
+        }
+        if let Some(copy) = copy.as_mut().filter(|_| k > 100) {
+            assert!(copy.step(&model, &held, &r, h).unwrap());
+        }
+    }
+    assert!(
+        matches!(beside.update_form(), Some(Ok(_))),
+        "{:?}",
+        beside.update_form()
+    );
+    assert!(beside.in_update_form() && in_place.in_update_form());
+    assert_eq!(beside.update_forms_built(), 1);
+    assert_eq!(in_place.update_forms_built(), 1);
+    let copy = copy.expect("copied");
+    // The same form entered at the same step: identical states, not merely close ones.
+    assert_eq!(beside.state(), in_place.state());
+    assert_eq!(copy.state(), in_place.state());
+    assert_eq!(beside.outputs(&r), in_place.outputs(&r));
 }

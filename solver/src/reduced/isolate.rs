@@ -7,9 +7,13 @@
 //! per-step mat-vec stays on the caller's thread. The thread is created with `pthread_create`
 //! directly because `std::thread::spawn` registers a thread-local destructor (spawn hooks) on the
 //! *calling* thread, which pins the library just the same. Nothing outlives the call.
+//!
+//! [`Background`] runs a longer computation the same way while its caller goes on, and waits
+//! for it when it is taken or dropped.
 
 use std::ffi::{c_int, c_void};
 use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
+use std::sync::{Arc, Mutex, PoisonError};
 
 type Job<'a> = Box<dyn FnOnce() + Send + 'a>;
 
@@ -53,5 +57,105 @@ pub fn isolated<T: Send>(f: impl FnOnce() -> T + Send) -> T {
         Some(Ok(v)) => v,
         Some(Err(panic)) => resume_unwind(panic),
         None => unreachable!("the job always stores its result"),
+    }
+}
+
+/// A computation running on a thread of its own (created as in [`isolated`]), whose result is
+/// taken later with [`Background::join`]. It runs at the caller's priority: at the lowest
+/// (nice 19) it stalled the caller's steps by a scheduler tick (4.4 ms) at times, presumably
+/// waiting on a lock that the descheduled thread held. Dropping it waits for the thread, so that nothing
+/// outlives its owner (an FMU instance freed while it runs, a library about to be unloaded).
+pub struct Background<T: Send + 'static> {
+    /// The thread, until joined; None when it ran on the caller's thread at the start.
+    thread: Option<u64>,
+    slot: Arc<Mutex<Option<std::thread::Result<T>>>>,
+}
+
+impl<T: Send + 'static> Background<T> {
+    /// Starts `f` on a fresh thread (on the caller's thread, at once, when none can be created).
+    pub fn spawn(f: impl FnOnce() -> T + Send + 'static) -> Background<T> {
+        let slot = Arc::new(Mutex::new(None));
+        let out = Arc::clone(&slot);
+        let job: Job<'static> = Box::new(move || {
+            let result = catch_unwind(AssertUnwindSafe(f));
+            *out.lock().unwrap_or_else(PoisonError::into_inner) = Some(result);
+        });
+        let arg = Box::into_raw(Box::new(job));
+        let mut tid = 0u64;
+        // SAFETY: `trampoline` takes ownership of `arg`; the job owns everything it uses.
+        let created =
+            unsafe { pthread_create(&mut tid, std::ptr::null(), trampoline, arg as *mut c_void) } == 0;
+        if !created {
+            // SAFETY: the thread was not created, so `arg` is still ours.
+            let job = unsafe { Box::from_raw(arg) };
+            (*job)();
+        }
+        Background {
+            thread: created.then_some(tid),
+            slot,
+        }
+    }
+
+    /// Whether the result is ready (a [`Background::join`] would not wait).
+    pub fn is_finished(&self) -> bool {
+        self.slot.lock().unwrap_or_else(PoisonError::into_inner).is_some()
+    }
+
+    /// Waits for the computation and returns its result (Err with the payload of a panic).
+    pub fn join(mut self) -> std::thread::Result<T> {
+        self.wait();
+        let taken = self.slot.lock().unwrap_or_else(PoisonError::into_inner).take();
+        taken.unwrap_or_else(|| Err(Box::new("the background computation left no result")))
+    }
+
+    fn wait(&mut self) {
+        if let Some(tid) = self.thread.take() {
+            // SAFETY: `tid` is a joinable thread of `spawn`, joined once (taken here).
+            unsafe { pthread_join(tid, std::ptr::null_mut()) };
+        }
+    }
+}
+
+impl<T: Send + 'static> Drop for Background<T> {
+    fn drop(&mut self) {
+        self.wait();
+    }
+}
+
+impl<T: Send + 'static> std::fmt::Debug for Background<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Background")
+            .field("finished", &self.is_finished())
+            .finish()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    #[test]
+    fn a_background_result_is_joined_and_a_panic_comes_back_as_an_error() {
+        let job = Background::spawn(|| (1..=10).sum::<u32>());
+        assert_eq!(job.join().ok(), Some(55));
+        let panicking = Background::spawn(|| -> u32 { panic!("deliberate") });
+        assert!(panicking.join().is_err());
+    }
+
+    #[test]
+    fn dropping_a_background_job_waits_for_it() {
+        let done = Arc::new(AtomicUsize::new(0));
+        let seen = Arc::clone(&done);
+        let job = Background::spawn(move || {
+            std::thread::sleep(std::time::Duration::from_millis(50));
+            seen.fetch_add(1, Ordering::SeqCst);
+        });
+        drop(job);
+        assert_eq!(
+            done.load(Ordering::SeqCst),
+            1,
+            "the thread ended before the drop returned"
+        );
     }
 }

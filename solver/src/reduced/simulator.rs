@@ -20,7 +20,7 @@
 
 use super::contact_update::{same_track, ContactBase, ContactDynamics, UpdateModalForm};
 use super::dynamics::{Discretization, StateSpace};
-use super::isolate::isolated;
+use super::isolate::{isolated, Background};
 use super::modal_step::{ModalForm, ModalState, ModalStep};
 use super::spectrum::{spectrum_from, ReducedSpectrum};
 use super::{ReducedError, ReducedModel};
@@ -37,12 +37,20 @@ const KEPT_BYTES: usize = 512 << 20;
 /// Contact updates kept besides the current point (each a few MB on the default model: the
 /// removed roots' vectors and the inputs, O(N) columns).
 const KEPT_UPDATES: usize = 8;
-/// Steps by the Taylor series at one contact update after which its modal form is built. The
-/// build costs about 390 series steps on the default model (0.15 s against 0.39 ms; about 50
-/// on the 40-coordinate synthetic model): a point held briefly pays nothing for it, and one
-/// held longer at most about 2.5 times what the series alone would have cost it, however long
-/// it is held.
-const SERIES_STEPS: usize = 256;
+/// Steps by the Taylor series at one contact update after which it steps in its modal form. The
+/// form is built on a thread of its own from step [`BUILD_FROM`] on, beside the series, and
+/// taken at this step whether or not it is ready (waiting for it if need be), so that the
+/// results do not depend on timing. Beside the series the build costs about 500 series steps
+/// on the default model (0.12–0.15 s against 0.21–0.3 ms; alone it takes 0.08–0.12 s, the two
+/// threads share the memory bus; about 50 on the 40-coordinate synthetic model).
+const SERIES_STEPS: usize = 1024;
+/// Series steps at one contact update after which its modal form starts building: a point held
+/// for fewer costs nothing, one held longer one thread's build beside its steps.
+const BUILD_FROM: usize = 16;
+/// Steps over which the state enters a built modal form: its coordinates (a product with all
+/// R left vectors, 31 MB on the default model, 2–3 ms) are computed a share per step from the
+/// state of the first, while the series goes on, then advanced through the steps since.
+const ENTRY_STEPS: usize = 16;
 /// The modal forms of kept updates are kept within this memory (bytes; two R × 2N complex
 /// matrices each, 62 MB on the default model), the most recently used first: a return to a
 /// point held before then enters its form instead of building it again.
@@ -122,22 +130,67 @@ fn footprint(n: usize) -> usize {
 #[derive(Clone, Debug)]
 struct Updated {
     key: Parameters,
-    dynamics: Box<ContactDynamics>,
+    dynamics: Arc<ContactDynamics>,
+    /// The step size of the first step of this visit, with which the modal form is checked
+    /// (the same whenever and wherever it is built).
+    first_h: Option<f64>,
     /// Steps taken by the Taylor series since the point became current.
     series_steps: usize,
     /// The held base coordinates are the end of a series step of these dynamics, their removed
     /// part projected out already (the next step need not project them first).
     projected: bool,
     form: UpdateForm,
+    /// The entry into the built form under way.
+    entry: Option<Entry>,
+}
+
+/// The state entering an update's modal form over [`ENTRY_STEPS`] steps.
+#[derive(Clone, Debug)]
+struct Entry {
+    /// The base coordinates at the first step of the entry …
+    start: Vec<Complex64>,
+    /// … their modal coordinates computed so far …
+    zeta: Vec<Complex64>,
+    /// … and the inputs (m) and step sizes (s) of the steps since.
+    since: Vec<(Vec<f64>, f64)>,
 }
 
 /// The modal form of an update, built after [`SERIES_STEPS`] steps at it.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 enum UpdateForm {
     Pending,
+    /// Being built on a thread of its own.
+    Building(Background<Result<UpdateModalForm, ReducedError>>),
     Built(Box<UpdateModalForm>),
     /// It failed its check (the reason): the point steps by the series.
     Refused(String),
+}
+
+impl Clone for UpdateForm {
+    /// A form being built is pending in the copy, which builds its own (the same form) when it
+    /// needs it.
+    fn clone(&self) -> Self {
+        match self {
+            UpdateForm::Pending | UpdateForm::Building(_) => UpdateForm::Pending,
+            UpdateForm::Built(form) => UpdateForm::Built(form.clone()),
+            UpdateForm::Refused(why) => UpdateForm::Refused(why.clone()),
+        }
+    }
+}
+
+impl UpdateForm {
+    /// The form of a finished build (waiting for it), or why there is none.
+    fn from_build(built: std::thread::Result<Result<UpdateModalForm, ReducedError>>) -> UpdateForm {
+        match built {
+            Ok(Ok(form)) => UpdateForm::Built(Box::new(form)),
+            Ok(Err(e)) => UpdateForm::Refused(e.to_string()),
+            Err(_) => UpdateForm::Refused("the modal form's build failed".into()),
+        }
+    }
+
+    fn is_building(&self) -> bool {
+        matches!(self, UpdateForm::Building(job) if !job.is_finished())
+    }
 }
 
 /// Advances the reduced dynamics step by step, keeping the state-space form, spectrum and
@@ -162,6 +215,9 @@ pub struct Simulator {
     failed_base: Option<Parameters>,
     /// Modal forms of updates built so far (a diagnostic).
     forms_built: usize,
+    /// Whether modal forms are built on a thread of their own beside the steps (else at the
+    /// step that enters them).
+    background: bool,
 }
 
 impl Default for Simulator {
@@ -176,6 +232,7 @@ impl Default for Simulator {
             base: None,
             failed_base: None,
             forms_built: 0,
+            background: true,
         }
     }
 }
@@ -193,6 +250,13 @@ impl Simulator {
             updates: false,
             ..Simulator::default()
         }
+    }
+
+    /// This simulator with the modal forms of contact updates built at the step that enters
+    /// them instead of beside the steps before it (the same forms and results; for comparisons).
+    pub fn without_background_builds(mut self) -> Simulator {
+        self.background = false;
+        self
     }
 
     /// Whether the current point is a contact update (else it was prepared in full).
@@ -268,9 +332,16 @@ impl Simulator {
     pub fn update_form(&self) -> Option<Result<usize, String>> {
         self.updated.as_ref().map(|u| match &u.form {
             UpdateForm::Built(form) => Ok(form.roots()),
-            UpdateForm::Pending => Err(format!("{} of {SERIES_STEPS} series steps taken", u.series_steps)),
+            UpdateForm::Pending | UpdateForm::Building(_) => {
+                Err(format!("{} of {SERIES_STEPS} series steps taken", u.series_steps))
+            }
             UpdateForm::Refused(why) => Err(why.clone()),
         })
+    }
+
+    /// Whether the state is held in the current contact update's modal form (it steps there).
+    pub fn in_update_form(&self) -> bool {
+        matches!(self.held, Held::Roots(_))
     }
 
     /// How many modal forms of updates were built (or tried and refused) so far.
@@ -324,10 +395,12 @@ impl Simulator {
         let dynamics = isolated(|| base.dynamics(model, key, previous)).ok()?;
         Some(Updated {
             key: key.clone(),
-            dynamics: Box::new(dynamics),
+            dynamics: Arc::new(dynamics),
+            first_h: None,
             series_steps: 0,
             projected: false,
             form: UpdateForm::Pending,
+            entry: None,
         })
     }
 
@@ -337,6 +410,8 @@ impl Simulator {
     fn keep_update(&mut self, mut old: Updated) {
         old.series_steps = 0;
         old.projected = false;
+        old.first_h = None;
+        old.entry = None;
         self.kept_updates.push(old);
         if self.kept_updates.len() > KEPT_UPDATES {
             self.kept_updates.remove(0);
@@ -487,8 +562,9 @@ impl Simulator {
     }
 
     /// One step at the current contact update: by the Taylor series for its first
-    /// [`SERIES_STEPS`] steps since it became current, then in its modal form (built then, unless
-    /// it was kept from an earlier visit; a state set from outside enters it at once).
+    /// [`SERIES_STEPS`] steps since it became current, and [`ENTRY_STEPS`] more while the state
+    /// enters its modal form, then in the form (built beside the series, or kept from an
+    /// earlier visit). A state set from outside enters the form again the same way.
     fn step_update(&mut self, model: &ReducedModel, r: &[f64], h: f64) -> Result<bool, ReducedError> {
         let (Some(updated), Some(base)) = (self.updated.as_mut(), self.base.as_ref()) else {
             return Err(ReducedError::Eigen("an update without its base".into()));
@@ -499,43 +575,75 @@ impl Simulator {
         let Held::Base(eta) = &mut self.held else {
             return Err(ReducedError::Eigen("an update without base coordinates".into()));
         };
-        let series = updated.series_steps < SERIES_STEPS;
-        if series {
-            if !updated.dynamics.step(eta, r, h, updated.projected)? {
-                return Ok(false);
-            }
-            updated.projected = true;
-            updated.series_steps += 1;
-            if updated.series_steps < SERIES_STEPS {
-                return Ok(true);
+        let first_h = *updated.first_h.get_or_insert(h);
+        let continued = updated.projected;
+        if !updated.dynamics.step(eta, r, h, continued)? {
+            return Ok(false);
+        }
+        updated.projected = true;
+        updated.series_steps += 1;
+        // One build at a time: another update's that still runs defers this one.
+        let other_building = self.kept_updates.iter().any(|u| u.form.is_building());
+        if self.background
+            && updated.series_steps >= BUILD_FROM
+            && matches!(updated.form, UpdateForm::Pending)
+            && !other_building
+        {
+            if let Ok(inputs) = base.form_inputs(model, &updated.key) {
+                let (base, dynamics) = (Arc::clone(base), Arc::clone(&updated.dynamics));
+                updated.form = UpdateForm::Building(Background::spawn(move || {
+                    base.modal_form_of(&inputs, &dynamics, first_h)
+                }));
             }
         }
-        if matches!(updated.form, UpdateForm::Pending) {
-            let (key, dynamics) = (&updated.key, updated.dynamics.as_ref());
-            updated.form = match isolated(|| base.modal_form(model, key, dynamics, h)) {
-                Ok(form) => UpdateForm::Built(Box::new(form)),
-                Err(e) => UpdateForm::Refused(e.to_string()),
-            };
-            self.forms_built += 1;
+        if updated.series_steps < SERIES_STEPS {
+            return Ok(true);
         }
-        match &mut updated.form {
-            // Held long enough: the state enters the form (and steps in it unless this step
-            // was the series' last).
-            UpdateForm::Built(form) => {
-                let mut zeta = form.coordinates(eta);
-                let stepped = series || form.step(&mut zeta, r, h);
-                if stepped {
-                    self.held = Held::Roots(zeta);
-                }
-                Ok(stepped)
+        match std::mem::replace(&mut updated.form, UpdateForm::Pending) {
+            UpdateForm::Pending => {
+                let (key, dynamics) = (&updated.key, updated.dynamics.as_ref());
+                updated.form = match isolated(|| base.modal_form(model, key, dynamics, first_h)) {
+                    Ok(form) => UpdateForm::Built(Box::new(form)),
+                    Err(e) => UpdateForm::Refused(e.to_string()),
+                };
+                self.forms_built += 1;
             }
-            _ if series => Ok(true),
-            _ => {
-                let stepped = updated.dynamics.step(eta, r, h, updated.projected)?;
-                updated.projected |= stepped;
-                Ok(stepped)
+            UpdateForm::Building(job) => {
+                updated.form = UpdateForm::from_build(job.join());
+                self.forms_built += 1;
             }
+            done => updated.form = done,
         }
+        let UpdateForm::Built(form) = &mut updated.form else {
+            // Refused: the point steps by the series.
+            return Ok(true);
+        };
+        // The entry starts afresh whenever the state came from elsewhere.
+        let entry = match updated.entry.as_mut() {
+            Some(entry) if continued => {
+                entry.since.push((r.to_vec(), h));
+                entry
+            }
+            _ => updated.entry.insert(Entry {
+                start: eta.clone(),
+                zeta: Vec::with_capacity(form.roots()),
+                since: Vec::new(),
+            }),
+        };
+        let (done, share) = (entry.zeta.len(), form.roots().div_ceil(ENTRY_STEPS));
+        let rows = done..(done + share).min(form.roots());
+        entry.zeta.extend(form.coordinate_rows(&entry.start, rows));
+        if entry.zeta.len() < form.roots() {
+            return Ok(true);
+        }
+        let Some(Entry { mut zeta, since, .. }) = updated.entry.take() else {
+            return Ok(true);
+        };
+        // A state that would not be finite in the form stays with the series.
+        if since.iter().all(|(r, h)| form.step(&mut zeta, r, *h)) {
+            self.held = Held::Roots(zeta);
+        }
+        Ok(true)
     }
 
     /// Contact force fluctuations ΔN at the held state and inputs `r` for the current point.

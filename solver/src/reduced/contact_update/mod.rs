@@ -35,7 +35,7 @@ mod stepping;
 
 pub use cache::{CacheCounts, ContactCache};
 pub use derivatives::contact_derivatives_cover;
-pub use modal_form::UpdateModalForm;
+pub use modal_form::{FormInputs, UpdateModalForm};
 pub use stepping::ContactDynamics;
 
 use super::{ReducedError, ReducedModel};

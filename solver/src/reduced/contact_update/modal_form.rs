@@ -26,11 +26,10 @@
 use super::local::LocalSums;
 use super::roots::{product, solve_small, Root};
 use super::stepping::{biorthonormalize, ContactDynamics};
-use super::ContactBase;
+use super::{Change, ContactBase};
 use crate::model::Parameters;
 use crate::reduced::{ReducedError, ReducedModel};
 use faer::{c64, Mat, MatMut, MatRef};
-use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// Roots with |Im s| at most this share of |s| are real (their own conjugates).
@@ -49,6 +48,13 @@ pub const CHECK_TOL: f64 = 1e-8;
 const SAME_STEP: f64 = 1e-9;
 /// Below this |s h| the input gain $(e^{sh} - 1)/s$ is summed as a series (no cancellation).
 const SERIES_BELOW: f64 = 1e-2;
+
+/// The change of the contact terms at a point and the basis frequency (rad/s), for
+/// [`ContactBase::modal_form_of`].
+pub struct FormInputs {
+    change: Change,
+    cut: f64,
+}
 
 /// The retained roots' modal form of one contact update (module docs).
 #[derive(Clone, Debug)]
@@ -79,9 +85,27 @@ impl ContactBase {
         dynamics: &ContactDynamics,
         h: f64,
     ) -> Result<UpdateModalForm, ReducedError> {
-        let change = self.change(model, point)?;
-        let local = self.local_sums(&change);
-        let cut = 2.0 * PI * model.nominal.basis_hz;
+        self.modal_form_of(&self.form_inputs(model, point)?, dynamics, h)
+    }
+
+    /// What [`ContactBase::modal_form`] needs of the model and the point, owned, so that the
+    /// form can be built away from them (on another thread, [`crate::reduced::Simulator`]).
+    pub fn form_inputs(&self, model: &ReducedModel, point: &Parameters) -> Result<FormInputs, ReducedError> {
+        Ok(FormInputs {
+            change: self.change(model, point)?,
+            cut: 2.0 * PI * model.nominal.basis_hz,
+        })
+    }
+
+    /// [`ContactBase::modal_form`] from its [`FormInputs`].
+    pub fn modal_form_of(
+        &self,
+        inputs: &FormInputs,
+        dynamics: &ContactDynamics,
+        h: f64,
+    ) -> Result<UpdateModalForm, ReducedError> {
+        let (change, cut) = (&inputs.change, inputs.cut);
+        let local = self.local_sums(change);
         let retained: Vec<&Root> = dynamics.roots.iter().filter(|r| r.value.norm() <= cut).collect();
         let is_real = |s: c64| s.im.abs() <= REAL_TOL * s.norm();
         let kept: Vec<Root> = retained
@@ -102,16 +126,17 @@ impl ContactBase {
         let (np, count) = (self.poles(), kept.len());
         let zero = c64::new(0.0, 0.0);
         let (mut right, mut left) = (vec![zero; np * count], vec![zero; np * count]);
-        right
-            .par_chunks_mut(np)
-            .zip(left.par_chunks_mut(np))
+        // One root after the other: on the default model two threads were no faster (the
+        // vectors are bound by memory), and the form is often built beside the steps.
+        for (k, (v, xi)) in right
+            .chunks_exact_mut(np)
+            .zip(left.chunks_exact_mut(np))
             .enumerate()
-            .try_for_each(|(k, (v, xi))| -> Result<(), ReducedError> {
-                let (rv, lv) = self.refined_vectors(&kept, k, &dynamics.groups, local.as_ref(), &change)?;
-                v.copy_from_slice(&rv);
-                xi.copy_from_slice(&lv);
-                Ok(())
-            })?;
+        {
+            let (rv, lv) = self.refined_vectors(&kept, k, &dynamics.groups, local.as_ref(), change)?;
+            v.copy_from_slice(&rv);
+            xi.copy_from_slice(&lv);
+        }
         biorthonormalize(
             &kept,
             MatRef::from_column_major_slice(&right, np, count),
@@ -212,11 +237,22 @@ impl UpdateModalForm {
     /// The modal coordinates ζ of the base coordinates `eta` (all 2N, a real state's), whose
     /// part in the removed roots' span is dropped.
     pub fn coordinates(&self, eta: &[c64]) -> Vec<c64> {
-        let out = product(
-            self.views().1.transpose(),
-            MatRef::from_column_major_slice(eta, eta.len(), 1),
-        );
-        out.col(0).iter().copied().collect()
+        self.coordinate_rows(eta, 0..self.roots())
+    }
+
+    /// The coordinates ζ_k, k in `rows`, of [`UpdateModalForm::coordinates`]: $\tilde\xi_k\eta$,
+    /// one column of the left vectors each, so that the entry into the form (reading all R
+    /// columns, 31 MB on the default model) can be spread over several steps.
+    pub fn coordinate_rows(&self, eta: &[c64], rows: std::ops::Range<usize>) -> Vec<c64> {
+        let np = self.partner.len();
+        rows.map(|k| {
+            self.left[k * np..(k + 1) * np]
+                .iter()
+                .zip(eta)
+                .map(|(l, e)| l * e)
+                .sum()
+        })
+        .collect()
     }
 
     /// The base coordinates η (all 2N) of the modal coordinates `zeta`.
