@@ -276,22 +276,37 @@ impl<'a> LocalSums<'a> {
             return false;
         }
         let width = ex.nc * ex.nc;
-        let fix = |v: c64| if mirrored { v.conj() } else { v };
-        // Horner in x = λ_j − s: G = Σ T_m x^m, G' = −Σ m T_m x^{m−1}.
-        let x = lambda[j] - s;
+        // Horner in x = λ_j − s: G = Σ T_m x^m, G' = −Σ m T_m x^{m−1}. A mirrored expansion's
+        // moments are the conjugates of the stored ones: its sums are the conjugates of the
+        // stored moments' sums at conj(x) (exactly, as conjugation commutes with rounding).
+        let x = if mirrored {
+            (lambda[j] - s).conj()
+        } else {
+            lambda[j] - s
+        };
         let (all, factor) = match &self.moments {
             Moments::Combined(m) => (m.as_slice(), 1.0),
             Moments::Scaled(m, f) => (*m, *f),
         };
         let moments = &all[slot * ORDER * width..(slot + 1) * ORDER * width];
-        for pq in 0..width {
-            let (mut value, mut slope) = (c64::new(0.0, 0.0), c64::new(0.0, 0.0));
-            for m in (0..ORDER).rev() {
-                slope = slope * x + value;
-                value = value * x + fix(moments[m * width + pq]);
+        let (g0, g1) = (&mut g0[..width], &mut g1[..width]);
+        g0.fill(c64::new(0.0, 0.0));
+        g1.fill(c64::new(0.0, 0.0));
+        // All c² entries at once per order, so that the inner loop runs over contiguous moments.
+        for term in moments.chunks_exact(width).rev() {
+            for ((value, slope), t) in g0.iter_mut().zip(g1.iter_mut()).zip(term) {
+                *slope = *slope * x + *value;
+                *value = *value * x + t;
             }
-            g0[pq] = value * factor;
-            g1[pq] = -slope * factor;
+        }
+        for (value, slope) in g0.iter_mut().zip(g1.iter_mut()) {
+            let (v, d) = if mirrored {
+                (value.conj(), slope.conj())
+            } else {
+                (*value, *slope)
+            };
+            *value = v * factor;
+            *slope = -d * factor;
         }
         let mut direct = |i: usize, sign: f64| {
             let d = reciprocal(s - lambda[i]);
