@@ -68,9 +68,10 @@ fn main() {
     // Constant inputs again, now at a point reached by an update (its first step was the last
     // of the loop above): 1024 steps by the update's Taylor series while its modal form is built
     // beside them (from the 16th on); the 1024th takes the form (waiting for it if it is not
-    // ready) and starts the state's entry into it, spread over 16 steps; the rest step in it.
+    // ready) and starts the state's entry into it, spread over 32 more steps, the last of them
+    // in the form; the rest step in it.
     let held = 8 * steps as usize;
-    let (join, entered) = (1024 - 2, 1024 - 2 + 16);
+    let (join, entered) = (1024 - 2, 1024 - 2 + 33);
     let mut each = Vec::with_capacity(held);
     for _ in 0..held {
         let s = Instant::now();

@@ -120,7 +120,7 @@ fn a_held_contact_update_steps_in_its_modal_form_like_the_full_preparation() {
         "the first steps take the series"
     );
     // Long enough for the form to be built (beside the first 1024 series steps), checked,
-    // entered (over 16 more) and used.
+    // entered (over at most 33 more) and used.
     for block in 0..55 {
         both(&mut fast, &mut full, &held, 20);
         let error = state_difference(&fast, &full);
@@ -140,12 +140,13 @@ fn a_held_contact_update_steps_in_its_modal_form_like_the_full_preparation() {
     assert!(fast.in_update_form(), "the state entered the form");
     // One root per conjugate pair below the truncation (40 coordinates: at most 40).
     assert!(roots > 0 && roots <= model.size(), "{roots} roots");
-    // A state set from outside (an FMU state restored) enters the form again, over 16 steps.
+    // A state set from outside (an FMU state restored) enters the form again, over at most 33
+    // steps (the first, 32 shares of the coordinates, the last of them in the form).
     let x = fast.state();
     fast.set_state(x);
     both(&mut fast, &mut full, &held, 1);
     assert!(!fast.in_update_form(), "the entry starts afresh");
-    both(&mut fast, &mut full, &held, 19);
+    both(&mut fast, &mut full, &held, 32);
     assert!(fast.in_update_form(), "the state entered the form again");
     assert!(state_difference(&fast, &full) < 1e-8);
     assert_eq!(fast.update_forms_built(), 1);

@@ -25,7 +25,49 @@ extern "C" {
         arg: *mut c_void,
     ) -> c_int;
     fn pthread_join(thread: u64, retval: *mut *mut c_void) -> c_int;
+    fn sched_setscheduler(pid: c_int, policy: c_int, param: *const SchedParam) -> c_int;
+    fn sched_getcpu() -> c_int;
+    fn sched_getaffinity(pid: c_int, size: usize, mask: *mut u64) -> c_int;
+    fn sched_setaffinity(pid: c_int, size: usize, mask: *const u64) -> c_int;
 }
+
+/// Words of a `cpu_set_t` (1024 CPUs).
+const CPU_SET_WORDS: usize = 16;
+
+/// Moves the calling thread off CPU `cpu` when it may run elsewhere, then allows it every CPU
+/// again (it stays where it moved). A new thread starts on its creator's CPU and, busy, would
+/// share it with the creator until the load balancer moves it: the caller's steps lost one
+/// scheduler slice (4.1–4.4 ms) a few steps after every start, with any busy worker.
+fn move_off(cpu: c_int) {
+    let size = CPU_SET_WORDS * 8;
+    let mut allowed = [0u64; CPU_SET_WORDS];
+    // SAFETY: the masks are `size` bytes; pid 0 is the calling thread.
+    if cpu < 0 || unsafe { sched_getaffinity(0, size, allowed.as_mut_ptr()) } != 0 {
+        return;
+    }
+    let (word, bit) = (cpu as usize / 64, cpu as usize % 64);
+    let mut elsewhere = allowed;
+    if let Some(w) = elsewhere.get_mut(word) {
+        *w &= !(1u64 << bit);
+    }
+    if elsewhere.iter().all(|&w| w == 0) {
+        return;
+    }
+    // SAFETY: as above.
+    unsafe {
+        sched_setaffinity(0, size, elsewhere.as_ptr());
+        sched_setaffinity(0, size, allowed.as_ptr());
+    }
+}
+
+/// `struct sched_param`.
+#[repr(C)]
+struct SchedParam {
+    sched_priority: c_int,
+}
+
+/// Linux's scheduling policy for work that runs only where a CPU would otherwise idle.
+const SCHED_IDLE: c_int = 5;
 
 extern "C" fn trampoline(arg: *mut c_void) -> *mut c_void {
     // SAFETY: `arg` is the `Box<Job>` leaked by `isolated`, taken back exactly once.
@@ -61,9 +103,9 @@ pub fn isolated<T: Send>(f: impl FnOnce() -> T + Send) -> T {
 }
 
 /// A computation running on a thread of its own (created as in [`isolated`]), whose result is
-/// taken later with [`Background::join`]. It runs at the caller's priority: at the lowest
-/// (nice 19) it stalled the caller's steps by a scheduler tick (4.4 ms) at times, presumably
-/// waiting on a lock that the descheduled thread held. Dropping it waits for the thread, so that nothing
+/// taken later with [`Background::join`]. The thread leaves its creator's CPU at once
+/// ([`move_off`]) and runs under `SCHED_IDLE`, so that a system task that wakes preempts it
+/// rather than the caller. Dropping it waits for the thread, so that nothing
 /// outlives its owner (an FMU instance freed while it runs, a library about to be unloaded).
 pub struct Background<T: Send + 'static> {
     /// The thread, until joined; None when it ran on the caller's thread at the start.
@@ -76,7 +118,12 @@ impl<T: Send + 'static> Background<T> {
     pub fn spawn(f: impl FnOnce() -> T + Send + 'static) -> Background<T> {
         let slot = Arc::new(Mutex::new(None));
         let out = Arc::clone(&slot);
+        // SAFETY: a plain query.
+        let caller_cpu = unsafe { sched_getcpu() };
         let job: Job<'static> = Box::new(move || {
+            move_off(caller_cpu);
+            // SAFETY: a plain call for the running thread (pid 0); a refusal leaves its policy.
+            unsafe { sched_setscheduler(0, SCHED_IDLE, &SchedParam { sched_priority: 0 }) };
             let result = catch_unwind(AssertUnwindSafe(f));
             *out.lock().unwrap_or_else(PoisonError::into_inner) = Some(result);
         });

@@ -49,8 +49,9 @@ const SERIES_STEPS: usize = 1024;
 const BUILD_FROM: usize = 16;
 /// Steps over which the state enters a built modal form: its coordinates (a product with all
 /// R left vectors, 31 MB on the default model, 2–3 ms) are computed a share per step from the
-/// state of the first, while the series goes on, then advanced through the steps since.
-const ENTRY_STEPS: usize = 16;
+/// state of the first, while the series goes on; the last share's step advances them through
+/// the steps since and steps in the form instead of the series.
+const ENTRY_STEPS: usize = 32;
 /// The modal forms of kept updates are kept within this memory (bytes; two R × 2N complex
 /// matrices each, 62 MB on the default model), the most recently used first: a return to a
 /// point held before then enters its form instead of building it again.
@@ -577,6 +578,28 @@ impl Simulator {
         };
         let first_h = *updated.first_h.get_or_insert(h);
         let continued = updated.projected;
+        // The entry's last share: the coordinates are completed and advanced through the steps
+        // since its start, and this step is taken in the form.
+        let last_share = |form: &UpdateModalForm, entry: &Entry| {
+            form.roots() - entry.zeta.len() <= form.roots().div_ceil(ENTRY_STEPS)
+        };
+        if continued
+            && matches!((&updated.form, &updated.entry), (UpdateForm::Built(f), Some(e)) if last_share(f, e))
+        {
+            if let (UpdateForm::Built(form), Some(entry)) = (&mut updated.form, updated.entry.take()) {
+                let Entry {
+                    start,
+                    mut zeta,
+                    since,
+                } = entry;
+                zeta.extend(form.coordinate_rows(&start, zeta.len()..form.roots()));
+                // A state that would not be finite in the form stays with the series.
+                if since.iter().all(|(r, h)| form.step(&mut zeta, r, *h)) && form.step(&mut zeta, r, h) {
+                    self.held = Held::Roots(zeta);
+                    return Ok(true);
+                }
+            }
+        }
         if !updated.dynamics.step(eta, r, h, continued)? {
             return Ok(false);
         }
@@ -618,30 +641,23 @@ impl Simulator {
             // Refused: the point steps by the series.
             return Ok(true);
         };
-        // The entry starts afresh whenever the state came from elsewhere.
-        let entry = match updated.entry.as_mut() {
+        // The entry starts afresh (at the state after this step) whenever the state came from
+        // elsewhere; a share of the coordinates is computed at each step after.
+        match updated.entry.as_mut() {
             Some(entry) if continued => {
                 entry.since.push((r.to_vec(), h));
+                let (done, share) = (entry.zeta.len(), form.roots().div_ceil(ENTRY_STEPS));
                 entry
+                    .zeta
+                    .extend(form.coordinate_rows(&entry.start, done..done + share));
             }
-            _ => updated.entry.insert(Entry {
-                start: eta.clone(),
-                zeta: Vec::with_capacity(form.roots()),
-                since: Vec::new(),
-            }),
-        };
-        let (done, share) = (entry.zeta.len(), form.roots().div_ceil(ENTRY_STEPS));
-        let rows = done..(done + share).min(form.roots());
-        entry.zeta.extend(form.coordinate_rows(&entry.start, rows));
-        if entry.zeta.len() < form.roots() {
-            return Ok(true);
-        }
-        let Some(Entry { mut zeta, since, .. }) = updated.entry.take() else {
-            return Ok(true);
-        };
-        // A state that would not be finite in the form stays with the series.
-        if since.iter().all(|(r, h)| form.step(&mut zeta, r, *h)) {
-            self.held = Held::Roots(zeta);
+            _ => {
+                updated.entry = Some(Entry {
+                    start: eta.clone(),
+                    zeta: Vec::with_capacity(form.roots()),
+                    since: Vec::new(),
+                })
+            }
         }
         Ok(true)
     }
