@@ -14,9 +14,10 @@
 //! update's roots and the state is held in the base's modal coordinates
 //! ([`ContactDynamics`]), so that a master that changes μ at every step pays an update per step,
 //! not an eigen-solve. The base is built at the first such change (once per track); a point
-//! whose update is refused is prepared in full. An update held for [`SERIES_STEPS`] steps builds
-//! its modal form ([`UpdateModalForm`], checked against the series when built), in which a step
-//! costs O(N) with no series.
+//! whose update is refused is prepared in full. An update held for [`BUILD_FROM`] steps starts
+//! building its modal form ([`UpdateModalForm`], checked against the series when built) on a
+//! thread of its own; the state enters it at step [`SERIES_STEPS`], over [`ENTRY_STEPS`] more,
+//! and from then on a step costs O(N) with no series.
 
 use super::contact_update::{same_track, ContactBase, ContactDynamics, UpdateModalForm};
 use super::dynamics::{Discretization, StateSpace};
