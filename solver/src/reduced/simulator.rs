@@ -146,6 +146,39 @@ struct Updated {
     entry: Option<Entry>,
 }
 
+impl Updated {
+    /// Starts building the modal form on a thread of its own, checked with steps of `h` (s).
+    fn start_build(&mut self, model: &ReducedModel, base: &Arc<ContactBase>, h: f64) {
+        if let Ok(inputs) = base.form_inputs(model, &self.key) {
+            let (base, dynamics) = (Arc::clone(base), Arc::clone(&self.dynamics));
+            self.form = UpdateForm::Building(Background::spawn(move || {
+                base.modal_form_of(&inputs, &dynamics, h)
+            }));
+        }
+    }
+
+    /// Makes the modal form built or refused: the build under way taken (waiting for it), or
+    /// the form built here when none was started. Returns whether a form was built or refused
+    /// by this call.
+    fn take_form(&mut self, model: &ReducedModel, base: &ContactBase, h: f64) -> bool {
+        self.form = match std::mem::replace(&mut self.form, UpdateForm::Pending) {
+            UpdateForm::Pending => {
+                let (key, dynamics) = (&self.key, self.dynamics.as_ref());
+                match isolated(|| base.modal_form(model, key, dynamics, h)) {
+                    Ok(form) => UpdateForm::Built(Box::new(form)),
+                    Err(e) => UpdateForm::Refused(e.to_string()),
+                }
+            }
+            UpdateForm::Building(job) => UpdateForm::from_build(job.join()),
+            done => {
+                self.form = done;
+                return false;
+            }
+        };
+        true
+    }
+}
+
 /// The state entering an update's modal form over [`ENTRY_STEPS`] steps.
 #[derive(Clone, Debug)]
 struct Entry {
@@ -181,7 +214,7 @@ impl Clone for UpdateForm {
 }
 
 impl UpdateForm {
-    /// The form of a finished build (waiting for it), or why there is none.
+    /// The form of a build's result, or why there is none.
     fn from_build(built: std::thread::Result<Result<UpdateModalForm, ReducedError>>) -> UpdateForm {
         match built {
             Ok(Ok(form)) => UpdateForm::Built(Box::new(form)),
@@ -613,30 +646,13 @@ impl Simulator {
             && matches!(updated.form, UpdateForm::Pending)
             && !other_building
         {
-            if let Ok(inputs) = base.form_inputs(model, &updated.key) {
-                let (base, dynamics) = (Arc::clone(base), Arc::clone(&updated.dynamics));
-                updated.form = UpdateForm::Building(Background::spawn(move || {
-                    base.modal_form_of(&inputs, &dynamics, first_h)
-                }));
-            }
+            updated.start_build(model, base, first_h);
         }
         if updated.series_steps < SERIES_STEPS {
             return Ok(true);
         }
-        match std::mem::replace(&mut updated.form, UpdateForm::Pending) {
-            UpdateForm::Pending => {
-                let (key, dynamics) = (&updated.key, updated.dynamics.as_ref());
-                updated.form = match isolated(|| base.modal_form(model, key, dynamics, first_h)) {
-                    Ok(form) => UpdateForm::Built(Box::new(form)),
-                    Err(e) => UpdateForm::Refused(e.to_string()),
-                };
-                self.forms_built += 1;
-            }
-            UpdateForm::Building(job) => {
-                updated.form = UpdateForm::from_build(job.join());
-                self.forms_built += 1;
-            }
-            done => updated.form = done,
+        if updated.take_form(model, base, first_h) {
+            self.forms_built += 1;
         }
         let UpdateForm::Built(form) = &mut updated.form else {
             // Refused: the point steps by the series.
