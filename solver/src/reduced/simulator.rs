@@ -639,12 +639,12 @@ impl Simulator {
         }
         updated.projected = true;
         updated.series_steps += 1;
-        // One build at a time: another update's that still runs defers this one.
-        let other_building = self.kept_updates.iter().any(|u| u.form.is_building());
+        // One build at a time: another update's that still runs defers this one (asked last,
+        // so that a step with nothing to start looks at no other update).
         if self.background
             && updated.series_steps >= BUILD_FROM
             && matches!(updated.form, UpdateForm::Pending)
-            && !other_building
+            && !self.kept_updates.iter().any(|u| u.form.is_building())
         {
             updated.start_build(model, base, first_h);
         }
